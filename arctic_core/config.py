@@ -1,0 +1,236 @@
+"""Frozen, hashable configuration: the cost-model weights and their documented ranges."""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from arctic_core.errors import InvalidInputError
+
+
+class ConcDirection(enum.Enum):
+    """Which side of the concentration threshold is penalised."""
+
+    HIGH = "high"  # physically natural: dense pack ice is the hazard (default)
+    PAPER = "paper"  # as printed in the paper: *low* concentration is penalised
+
+    @property
+    def label(self) -> str:
+        """Human-readable label for the UI."""
+        return {
+            ConcDirection.HIGH: "High concentration is the hazard (physical)",
+            ConcDirection.PAPER: "Low concentration is penalised (as printed in the paper)",
+        }[self]
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class WeightSpec:
+    """Documentation and range of one weight (drives CLI help and UI sliders)."""
+
+    name: str
+    default: float
+    low: float
+    high: float
+    step: float
+    unit: str
+    group: str
+    help: str
+
+
+#: Every numeric weight, its default, its slider range and its meaning. The paper
+#: gives no numbers; these defaults put one res-5 arc (~17 km) at a cost of ~20,
+#: the scale of the paper's objective per arc (1,608 / 82 nodes on `small`).
+WEIGHT_SPECS: tuple[WeightSpec, ...] = (
+    WeightSpec(
+        "W_thick", 1.0, 0.0, 10.0, 0.1, "per unit penalty", "Ice", "Weight of the thickness penalty p_thick (0..1)."
+    ),
+    WeightSpec("W_age", 0.5, 0.0, 10.0, 0.1, "per unit penalty", "Ice", "Weight of the ice-age penalty p_age (0..1)."),
+    WeightSpec(
+        "W_conc", 0.5, 0.0, 10.0, 0.1, "per unit penalty", "Ice", "Weight of the concentration penalty p_conc (0..1)."
+    ),
+    WeightSpec(
+        "W_snow", 0.25, 0.0, 10.0, 0.05, "per unit penalty", "Ice", "Weight of the snow-depth penalty p_snow (0..1)."
+    ),
+    WeightSpec(
+        "K_safety",
+        10.0,
+        0.0,
+        100.0,
+        0.5,
+        "cost per weighted penalty",
+        "Ice",
+        "Scales the whole ice-risk term against distance.",
+    ),
+    WeightSpec(
+        "W_drift",
+        0.0,
+        0.0,
+        100.0,
+        0.5,
+        "cost per m/s",
+        "Ice",
+        "Weight of ice drift against the direction of travel (m/s, >= 0). 0 = the paper's equation.",
+    ),
+    WeightSpec("W_dist", 1.0, 0.0, 10.0, 0.05, "cost per km", "Geometry", "Cost per great-circle km of an arc."),
+    WeightSpec(
+        "W_side",
+        1.0,
+        0.0,
+        50.0,
+        0.5,
+        "cost per unit",
+        "Geometry",
+        "Side deviation sigma: the arc midpoint's distance from the start-goal great circle, "
+        "as a fraction of the start-goal distance.",
+    ),
+    WeightSpec(
+        "W_lat",
+        1.0,
+        0.0,
+        50.0,
+        0.5,
+        "cost per unit",
+        "Geometry",
+        "Lateral deviation lambda = 1 - cos(heading - axis heading): 0 along the axis, 2 backwards.",
+    ),
+    WeightSpec(
+        "W_turn",
+        5.0,
+        0.0,
+        50.0,
+        0.5,
+        "cost per unit",
+        "Geometry",
+        "Turn penalty omega = W_turn (1 - cos theta) between consecutive arcs.",
+    ),
+    WeightSpec(
+        "H",
+        1.0,
+        0.01,
+        20.0,
+        0.01,
+        "cost per arc",
+        "Geometry",
+        "Small constant added to every arc (keeps every arc cost > 0).",
+    ),
+    WeightSpec(
+        "W_len", 10.0, 0.0, 1000.0, 1.0, "cost per arc^2", "Length window", "Weight of the soft length window Phi_len."
+    ),
+    WeightSpec(
+        "L_min", 0, 0, 5000, 1, "arcs", "Length window", "Fewest arcs before Phi_len applies (0 = no lower bound)."
+    ),
+    WeightSpec(
+        "L_max", 0, 0, 5000, 1, "arcs", "Length window", "Most arcs before Phi_len applies (0 = no upper bound)."
+    ),
+    WeightSpec(
+        "warn_percentile",
+        75.0,
+        1.0,
+        99.0,
+        1.0,
+        "percentile",
+        "Calibration",
+        "Warning thresholds s_warn are this percentile of the corridor's ice-covered cells.",
+    ),
+)
+
+_SPEC_BY_NAME = {s.name: s for s in WEIGHT_SPECS}
+
+
+@dataclasses.dataclass(frozen=True, slots=True, kw_only=True)
+class Weights:
+    """All weights of the paper's cost model (SPEC.md "Edge costs" and "Objective").
+
+    Frozen and hashable so it can key caches. ``L_max == 0`` means no upper bound.
+    See :data:`WEIGHT_SPECS` for units, ranges and meaning.
+    """
+
+    W_thick: float = 1.0
+    W_age: float = 0.5
+    W_conc: float = 0.5
+    W_snow: float = 0.25
+    K_safety: float = 10.0
+    W_drift: float = 0.0
+    W_dist: float = 1.0
+    W_side: float = 1.0
+    W_lat: float = 1.0
+    W_turn: float = 5.0
+    H: float = 1.0
+    W_len: float = 10.0
+    L_min: int = 0
+    L_max: int = 0
+    warn_percentile: float = 75.0
+    conc_direction: ConcDirection = ConcDirection.HIGH
+
+    def __post_init__(self) -> None:
+        for spec in WEIGHT_SPECS:
+            value = getattr(self, spec.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                msg = f"weight `{spec.name}` must be a number, got {value!r}"
+                raise InvalidInputError(msg)
+            if not math.isfinite(value):
+                msg = f"weight `{spec.name}` must be finite, got {value!r}"
+                raise InvalidInputError(msg)
+            if value < 0:
+                msg = f"weight `{spec.name}` must be >= 0, got {value!r} (allowed {spec.low}..{spec.high})"
+                raise InvalidInputError(msg)
+        if self.H <= 0:
+            msg = f"weight `H` must be > 0 so every arc costs something, got {self.H!r}"
+            raise InvalidInputError(msg)
+        for name in ("L_min", "L_max"):
+            value = getattr(self, name)
+            if float(value) != int(value):
+                msg = f"`{name}` counts arcs and must be a whole number, got {value!r}"
+                raise InvalidInputError(msg)
+            object.__setattr__(self, name, int(value))
+        if self.L_max and self.L_min > self.L_max:
+            msg = f"`L_min` ({self.L_min}) must not exceed `L_max` ({self.L_max}); set L_max = 0 for no upper bound"
+            raise InvalidInputError(msg)
+        if not 0 < self.warn_percentile < 100:
+            msg = f"`warn_percentile` must lie in (0, 100), got {self.warn_percentile!r}"
+            raise InvalidInputError(msg)
+        if not isinstance(self.conc_direction, ConcDirection):
+            try:
+                object.__setattr__(self, "conc_direction", ConcDirection(self.conc_direction))
+            except ValueError:
+                allowed = ", ".join(d.value for d in ConcDirection)
+                msg = f"`conc_direction` must be one of {allowed}, got {self.conc_direction!r}"
+                raise InvalidInputError(msg) from None
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]) -> Weights:
+        """Build from a mapping, rejecting unknown keys with the list of valid ones."""
+        valid = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(values) - valid)
+        if unknown:
+            msg = f"unknown weight(s) {', '.join(map(repr, unknown))}; valid names: {', '.join(sorted(valid))}"
+            raise InvalidInputError(msg)
+        return cls(**dict(values))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-able dict (enum as its value)."""
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        out["conc_direction"] = self.conc_direction.value
+        return out
+
+    def replace(self, **changes: Any) -> Weights:
+        """Copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+
+def weight_spec(name: str) -> WeightSpec:
+    """The :class:`WeightSpec` of weight ``name``."""
+    try:
+        return _SPEC_BY_NAME[name]
+    except KeyError:
+        msg = f"unknown weight {name!r}; valid names: {', '.join(_SPEC_BY_NAME)}"
+        raise InvalidInputError(msg) from None
+
+
+#: Paper-style route metrics parameters (SPEC.md "Metrics").
+EARTH_RADIUS_KM = 6371.0
+CARGO_T = 50_000.0
+CO2_G_PER_TKM = 10.0

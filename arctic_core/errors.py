@@ -1,0 +1,31 @@
+"""Exception hierarchy of arctic_core: every failure a user can cause or meet."""
+
+from __future__ import annotations
+
+
+class ArcticCoreError(Exception):
+    """Base class of every error raised by arctic_core."""
+
+
+class InvalidInputError(ArcticCoreError, ValueError):
+    """An input (file, GeoJSON, coordinate, weight, option) is malformed or out of range."""
+
+
+class DataError(InvalidInputError):
+    """A sea-ice data file cannot be used (missing variable, wrong units, all-NaN...)."""
+
+
+class NoRouteError(ArcticCoreError, RuntimeError):
+    """No route exists between the requested start and goal."""
+
+
+class InfeasibleModelError(ArcticCoreError, RuntimeError):
+    """An optimisation model has no feasible solution, or a solver found none."""
+
+
+class SolverUnavailableError(ArcticCoreError, ImportError):
+    """A solver back end cannot run here (package missing, token or licence absent)."""
+
+
+class LicenceLimitError(SolverUnavailableError):
+    """The model is larger than the installed solver licence allows."""

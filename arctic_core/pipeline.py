@@ -1,0 +1,298 @@
+"""End-to-end glue: RouteRequest -> AOI, sea grid, ice features, RoutingProblem -> solved and scored route."""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import logging
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from arctic_core import aoi as aoi_mod
+from arctic_core import costs, geo, graph
+from arctic_core.config import Weights
+from arctic_core.errors import InvalidInputError
+from arctic_core.metrics import RouteMetrics, evaluate_route
+from arctic_core.problem import RoutingProblem
+from arctic_core.solvers.base import SolveResult
+
+log = logging.getLogger(__name__)
+
+MIN_RES, MAX_RES = 3, 7
+DEFAULT_SNAP_KM = 50.0
+
+
+@dataclasses.dataclass(frozen=True, slots=True, kw_only=True)
+class RouteRequest:
+    """Everything that defines a routing instance (hashable: it keys caches).
+
+    ``preset`` is used when ``aoi_path`` is None (default: the paper's ``nsr`` corridor).
+    ``start``/``goal`` are (lat, lng) in degrees; None takes the AOI's defaults.
+    ``data_path`` None means the embedded default scenario.
+    """
+
+    preset: str | None = "nsr"
+    aoi_path: str | None = None
+    res: int = 5
+    start: tuple[float, float] | None = None
+    goal: tuple[float, float] | None = None
+    data_path: str | None = None
+    var_map: str | None = None
+    date: str | None = None
+    weights: Weights = dataclasses.field(default_factory=Weights)
+    snap_km: float = DEFAULT_SNAP_KM
+
+    def __post_init__(self) -> None:
+        if isinstance(self.res, bool) or not isinstance(self.res, int) or not MIN_RES <= self.res <= MAX_RES:
+            msg = f"resolution `res` must be an integer {MIN_RES}..{MAX_RES}, got {self.res!r}"
+            raise InvalidInputError(msg)
+        for name in ("start", "goal"):
+            v = getattr(self, name)
+            if v is not None:
+                object.__setattr__(self, name, validate_latlng(v, name))
+        if not (math.isfinite(self.snap_km) and self.snap_km > 0):
+            msg = f"`snap_km` must be a positive distance in km, got {self.snap_km!r}"
+            raise InvalidInputError(msg)
+
+
+def validate_latlng(v: Any, name: str) -> tuple[float, float]:
+    """Check a (lat, lng) pair: numbers, finite, lat in [-90, 90], lng in [-180, 360)."""
+    try:
+        lat, lng = (float(x) for x in v)
+    except (TypeError, ValueError):
+        msg = f"`{name}` must be a pair LAT,LON in degrees, got {v!r}"
+        raise InvalidInputError(msg) from None
+    if not (math.isfinite(lat) and math.isfinite(lng)) or not -90 <= lat <= 90 or not -180 <= lng < 360:
+        msg = f"`{name}` ({lat}, {lng}) is out of range: latitude must be in -90..90, longitude in -180..180"
+        raise InvalidInputError(msg)
+    return lat, float(geo.wrap_lng(lng))
+
+
+def parse_latlng(text: str, name: str) -> tuple[float, float]:
+    """Parse 'LAT,LON' (as the CLI takes it)."""
+    parts = [p.strip() for p in str(text).split(",")]
+    if len(parts) != 2:
+        msg = f"`{name}` must look like LAT,LON (e.g. 65.9,-169.0), got {text!r}"
+        raise InvalidInputError(msg)
+    return validate_latlng(parts, name)
+
+
+@dataclasses.dataclass(frozen=True)
+class Snap:
+    """Where a requested point landed on the grid."""
+
+    requested: tuple[float, float]
+    node: int
+    cell: str
+    lat: float
+    lng: float
+    distance_km: float
+
+    def describe(self, role: str) -> str:
+        """One line for users."""
+        return (
+            f"{role} {self.requested[0]:.4f},{self.requested[1]:.4f} -> sea cell {self.cell} "
+            f"({self.lat:.4f},{self.lng:.4f}), {self.distance_km:.1f} km away"
+        )
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class BuiltProblem:
+    """A routing instance and what it was built from."""
+
+    request: RouteRequest
+    aoi: aoi_mod.AOI
+    graph: graph.CellGraph
+    features: Any  # features.CellFeatures
+    day: int
+    thresholds: costs.Thresholds
+    problem: RoutingProblem
+    start: Snap
+    goal: Snap
+    warnings: tuple[str, ...]
+    build_seconds: float
+    timings: dict[str, float]
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class RouteOutcome:
+    """A solved, scored route."""
+
+    built: BuiltProblem
+    result: SolveResult
+    metrics: RouteMetrics
+
+    def summary(self) -> dict[str, Any]:
+        """The `route --json` object."""
+        r, m, b = self.result, self.metrics, self.built
+        P = b.problem
+        return {
+            "solver": r.solver,
+            "status": r.status,
+            "resolution": b.request.res,
+            "optimal": bool(r.optimal),
+            "objective": m.objective,
+            "objective_terms": m.terms,
+            "objective_reported": r.objective_reported,
+            "bound": r.bound,
+            "gap": r.gap,
+            "km": m.km,
+            "zigzag_sum": m.zigzag_sum,
+            "zigzag_pct": m.zigzag_pct,
+            "co2_kg": m.co2_kg,
+            "selected_nodes": m.selected_nodes,
+            "solve_seconds": r.solve_seconds,
+            "build_seconds": b.build_seconds + r.build_seconds,
+            "cells": m.cells,
+            "start": dataclasses.asdict(b.start),
+            "goal": dataclasses.asdict(b.goal),
+            "aoi": b.aoi.name,
+            "date": str(b.features.dates[b.day]) if len(b.features.dates) else None,
+            "grid": {"cells": P.n_nodes, "arcs": P.n_arcs, "turns": P.n_turns},
+            "thresholds": b.thresholds.lines(),
+            "warnings": list(b.warnings),
+            "notes": list(r.notes),
+            "repaired_cells": r.repaired_cells,
+        }
+
+
+# ---------------------------------------------------------------------------- cached stages
+@functools.lru_cache(maxsize=16)
+def load_aoi(preset: str | None, aoi_path: str | None, mtime: float | None = None) -> aoi_mod.AOI:
+    """The AOI of a request (a file wins over a preset)."""
+    del mtime  # part of the cache key only
+    if aoi_path:
+        return aoi_mod.load_aoi(aoi_path)
+    return aoi_mod.get_preset(preset or "nsr")
+
+
+@functools.lru_cache(maxsize=8)
+def sea_graph(aoi: aoi_mod.AOI, res: int) -> graph.CellGraph:
+    """Sea cells of an AOI as a CellGraph (cached per AOI and resolution)."""
+    from arctic_core import grid
+
+    return graph.build_graph(grid.sea_cells(aoi, res))
+
+
+@functools.lru_cache(maxsize=8)
+def ice_data(data_path: str | None, var_map: str | None, mtime: float | None, bbox: tuple[float, ...] | None) -> Any:
+    """Opened, normalised ice data (the embedded default scenario when ``data_path`` is None)."""
+    from arctic_core import icedata, synth
+
+    del mtime
+    path = Path(data_path) if data_path else synth.write_default_scenario()
+    return icedata.open_ice_dataset(path, var_map=var_map, bbox=bbox)
+
+
+@functools.lru_cache(maxsize=8)
+def cell_features(aoi: aoi_mod.AOI, res: int, data_path: str | None, var_map: str | None, mtime: float | None) -> Any:
+    """F[cell, variable, day] of the AOI's sea cells."""
+    from arctic_core import features
+
+    G = sea_graph(aoi, res)
+    return features.map_features(ice_data(data_path, var_map, mtime, aoi_bbox(aoi)), G.cells)
+
+
+def aoi_bbox(aoi: aoi_mod.AOI, pad_deg: float = 1.0) -> tuple[float, float, float, float]:
+    """(lat_min, lat_max, lng_min, lng_max) of the AOI, longitudes unwrapped, padded."""
+    lng0, lat0, lng1, lat1 = aoi.polygon.bounds
+    return (max(-90.0, lat0 - pad_deg), min(90.0, lat1 + pad_deg), lng0 - pad_deg, lng1 + pad_deg)
+
+
+def _mtime(path: str | None) -> float | None:
+    if not path:
+        return None
+    p = Path(path)
+    if not p.exists():
+        msg = f"file not found: {path}"
+        raise InvalidInputError(msg)
+    return p.stat().st_mtime
+
+
+# ---------------------------------------------------------------------------- building
+def snap_point(G: graph.CellGraph, aoi: aoi_mod.AOI, point: tuple[float, float], role: str, max_km: float) -> Snap:
+    """Nearest sea cell of ``G`` to ``point`` within ``max_km``, else a clear error."""
+    lat, lng = point
+    inside = bool(np.asarray(aoi_mod.contains(aoi, np.array([lat]), np.array([lng])))[0])
+    d = geo.haversine_km(lat, lng, G.lat, G.lng)
+    i = int(np.argmin(d))
+    if not inside and d[i] > max_km / 10:
+        msg = (
+            f"{role} {lat:.4f},{lng:.4f} lies outside the AOI '{aoi.name}' (nearest sea cell {d[i]:.0f} km away); "
+            f"pick a point inside the corridor or use a larger AOI"
+        )
+        raise InvalidInputError(msg)
+    if d[i] > max_km:
+        msg = (
+            f"{role} {lat:.4f},{lng:.4f} is {d[i]:.0f} km from the nearest sea cell of the grid "
+            f"(limit {max_km:g} km): it is on land or outside the navigable corridor; move it to open water"
+        )
+        raise InvalidInputError(msg)
+    from h3 import int_to_str
+
+    return Snap((lat, lng), i, int_to_str(int(G.cells[i])), float(G.lat[i]), float(G.lng[i]), float(d[i]))
+
+
+def build_problem(request: RouteRequest) -> BuiltProblem:
+    """Run stages 1-3 for a request: AOI, sea grid, features, thresholds, costs -> RoutingProblem."""
+    t0 = time.perf_counter()
+    timings: dict[str, float] = {}
+    aoi = load_aoi(request.preset, request.aoi_path, _mtime(request.aoi_path))
+    timings["aoi"] = time.perf_counter() - t0
+    t = time.perf_counter()
+    G = sea_graph(aoi, request.res)
+    timings["grid"] = time.perf_counter() - t
+    t = time.perf_counter()
+    mt = _mtime(request.data_path)
+    F = cell_features(aoi, request.res, request.data_path, request.var_map, mt)
+    timings["features"] = time.perf_counter() - t
+    t = time.perf_counter()
+    start_pt = request.start or aoi.start
+    goal_pt = request.goal or aoi.goal
+    if start_pt is None or goal_pt is None:
+        msg = f"AOI '{aoi.name}' has no default start/goal; give --from LAT,LON and --to LAT,LON"
+        raise InvalidInputError(msg)
+    s = snap_point(G, aoi, start_pt, "start", request.snap_km)
+    g = snap_point(G, aoi, goal_pt, "goal", request.snap_km)
+    if s.node == g.node:
+        msg = f"start and goal both snap to sea cell {s.cell}; choose points farther apart"
+        raise InvalidInputError(msg)
+    day = _day_index(F, request.date)
+    values = F.day(day)
+    w = request.weights
+    th = costs.derive_thresholds(values, percentile=w.warn_percentile, conc_direction=w.conc_direction,
+                                 missing=frozenset(F.missing))
+    P = graph.graph_to_problem(G, values, start=s.node, goal=g.node, weights=w, thresholds=th,
+                               meta={"aoi": aoi.name, "date": str(F.dates[day]) if len(F.dates) else None})
+    timings["costs"] = time.perf_counter() - t
+    return BuiltProblem(request, aoi, G, F, day, th, P, s, g, tuple(F.warnings), time.perf_counter() - t0, timings)
+
+
+def _day_index(F: Any, date: str | None) -> int:
+    if date is None:
+        return 0
+    wanted = str(date)
+    names = [str(d) for d in F.dates]
+    if wanted in names:
+        return names.index(wanted)
+    msg = f"date {wanted} is not in the data; available: {', '.join(names) or 'none'}"
+    raise InvalidInputError(msg)
+
+
+def solve_problem(built: BuiltProblem, solver: str = "exact", *, time_limit_s: float | None = None,
+                  **options: Any) -> RouteOutcome:
+    """Solve a built problem with a back end and score its route with the evaluator."""
+    from arctic_core import solvers
+
+    result = solvers.solve(built.problem, solver, time_limit_s=time_limit_s, **options)
+    return RouteOutcome(built, result, evaluate_route(built.problem, result.nodes))
+
+
+def plan_route(request: RouteRequest, solver: str = "exact", *, time_limit_s: float | None = None,
+               **options: Any) -> RouteOutcome:
+    """Build and solve in one call."""
+    return solve_problem(build_problem(request), solver, time_limit_s=time_limit_s, **options)

@@ -1,0 +1,33 @@
+"""Shared pytest set-up: opt-in flags and markers."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared"
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption("--run-cloud", action="store_true", default=False, help="run tests that need the D-Wave cloud")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if config.getoption("--run-cloud"):
+        return
+    skip = pytest.mark.skip(reason="needs the D-Wave Leap cloud: run with --run-cloud and a Leap token")
+    for item in items:
+        if "cloud" in item.keywords:
+            item.add_marker(skip)
+
+
+@pytest.fixture(scope="session")
+def shared_dir() -> Path:
+    """../shared beside the project; tests that need it skip when it is absent."""
+    if not SHARED.is_dir():
+        pytest.skip("../shared is not beside the project (only CI and developer machines have it)")
+    return SHARED

@@ -1,0 +1,119 @@
+"""Exact solver: certified optimum, length window, unreachable goal, lower-bound reporting."""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+import pytest
+
+from arctic_core.config import Weights
+from arctic_core.errors import NoRouteError
+from arctic_core.metrics import evaluate_route
+from arctic_core.problem import RoutingProblem
+from arctic_core.solvers.exact import _cut_loops, solve_exact
+from factories import make_problem
+
+
+def brute_force(P: RoutingProblem) -> tuple[float, list[int]]:
+    """Minimum objective over ALL simple start->goal paths: depth-first enumeration, pruned only
+    by the (valid) bound "cost so far >= best" since every arc cost is > 0 and Phi_len >= 0."""
+    out: dict[int, list[int]] = {}
+    for a in range(P.n_arcs):
+        out.setdefault(int(P.arc_u[a]), []).append(a)
+    turn = {(int(a), int(b)): float(w) for a, b, w in zip(P.turn_a, P.turn_b, P.turn_w, strict=True)}
+    best = [np.inf, []]
+
+    def dfs(node: int, last_arc: int, cost: float, path: list[int], seen: set[int]) -> None:
+        if cost >= best[0]:
+            return
+        if node == P.goal:
+            total = cost + P.phi_len(len(path) - 1)
+            if total < best[0]:
+                best[0], best[1] = total, list(path)
+            return
+        for a in out.get(node, []):
+            v = int(P.arc_v[a])
+            if v in seen:
+                continue
+            step = float(P.arc_cost[a]) + (turn[(last_arc, a)] if last_arc >= 0 else 0.0)
+            seen.add(v)
+            path.append(v)
+            dfs(v, a, cost + step, path, seen)
+            path.pop()
+            seen.discard(v)
+
+    dfs(P.start, -1, 0.0, [P.start], {P.start})
+    return float(best[0]), list(best[1])
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_equals_brute_force(seed: int) -> None:
+    P = make_problem(k=2, seed=seed, weights=Weights(W_turn=8.0, W_drift=1.0))
+    r = solve_exact(P)
+    best, _ = brute_force(P)
+    m = evaluate_route(P, r.nodes)
+    assert r.optimal and r.status == "optimal"
+    assert m.objective == pytest.approx(best, rel=1e-9)
+    assert r.objective_reported == pytest.approx(m.objective, rel=1e-12)
+
+
+def test_window_exact_against_brute_force() -> None:
+    P0 = make_problem(k=2, seed=3)
+    hops = len(solve_exact(P0).nodes) - 1
+    for w in (Weights(L_min=hops + 2, W_len=50.0), Weights(L_max=max(1, hops - 1), W_len=5.0)):
+        P = make_problem(k=2, seed=3, weights=w)
+        r = solve_exact(P)
+        best, _ = brute_force(P)
+        assert evaluate_route(P, r.nodes).objective == pytest.approx(best, rel=1e-9) or not r.optimal
+        assert r.bound <= best + 1e-9
+        assert r.notes and "length window" in r.notes[0]
+
+
+def test_unreachable_goal_explains_why() -> None:
+    P = make_problem(k=2)
+    far = make_problem(k=1, lat=60.0, lng=10.0)
+    from arctic_core.graph import build_graph, graph_to_problem
+
+    cells = np.concatenate([P.cells, far.cells])
+    G = build_graph(cells)
+    vals = {"thickness_m": np.zeros(G.n_nodes), "conc_frac": np.zeros(G.n_nodes)}
+    from arctic_core.costs import derive_thresholds
+
+    Q = graph_to_problem(G, vals, start=0, goal=int(G.index_of(far.cells[0])[0]), weights=Weights(),
+                         thresholds=derive_thresholds(vals))
+    with pytest.raises(NoRouteError, match="separate water bodies"):
+        solve_exact(Q)
+
+
+def test_cut_loops() -> None:
+    assert _cut_loops(np.array([0, 1, 2, 3, 1, 4, 5, 2, 6])).tolist() == [0, 1, 4, 5, 2, 6]
+    assert _cut_loops(np.array([0, 1, 2])).tolist() == [0, 1, 2]
+
+
+def test_revisit_reported_as_lower_bound() -> None:
+    """A walk that loops round cell 1 to dodge a sharp turn is only a lower bound."""
+    # arcs (sorted): 0->1, 1->2, 1->4, 2->3, 3->1 ; turn 0->1->4 is very expensive
+    au, av = np.array([0, 1, 1, 2, 3]), np.array([1, 2, 4, 3, 1])
+    ta, tb, tw = np.array([0, 0, 1, 3, 4, 4]), np.array([1, 2, 3, 4, 1, 2]), np.array([0, 100, 0, 0, 0, 0.0])
+    P = RoutingProblem(cells=np.arange(5, dtype=np.uint64) + np.uint64(0x85000000), lat=np.zeros(5), lng=np.zeros(5),
+                       arc_u=au, arc_v=av, arc_cost=np.ones(5), arc_km=np.ones(5), turn_a=ta, turn_b=tb, turn_w=tw,
+                       start=0, goal=4)
+    r = solve_exact(P)
+    assert not r.optimal and r.status == "lower_bound"
+    assert r.bound == pytest.approx(5.0)  # walk 0,1,2,3,1,4
+    assert r.nodes.tolist() == [0, 1, 4] and r.objective_reported == pytest.approx(102.0)
+    assert r.gap == pytest.approx(97 / 102) and "lower bound" in r.notes[-1]
+
+
+def test_beats_random_paths() -> None:
+    P = make_problem(k=4, seed=11)
+    r = solve_exact(P)
+    opt = evaluate_route(P, r.nodes).objective
+    rng = np.random.default_rng(0)
+    G = nx.DiGraph()
+    G.add_weighted_edges_from(zip(P.arc_u.tolist(), P.arc_v.tolist(), rng.uniform(0.1, 10, P.n_arcs), strict=True))
+    for _ in range(30):
+        for u, v in G.edges:
+            G[u][v]["weight"] = rng.uniform(0.1, 10)
+        path = nx.shortest_path(G, P.start, P.goal, weight="weight")
+        assert evaluate_route(P, path).objective >= opt - 1e-9
