@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 from pathlib import Path
 from typing import Any
@@ -107,25 +108,23 @@ class RoutingProblem:
         high = max(0, n_arcs - self.L_max) if self.L_max else 0
         return float(self.W_len * (low * low + high * high))
 
+    @functools.cached_property
+    def _arc_key(self) -> IntArray:
+        return self.arc_u * self.n_nodes + self.arc_v  # sorted because arcs are sorted by (u, v)
+
+    @functools.cached_property
+    def _turn_key(self) -> IntArray:
+        return self.turn_a * self.n_arcs + self.turn_b  # sorted because turns are sorted by (a, b)
+
     def arc_index(self, u: npt.ArrayLike, v: npt.ArrayLike) -> IntArray:
         """Arc ids of (u, v) node pairs; -1 where no such arc."""
         u_a, v_a = np.atleast_1d(np.asarray(u, dtype=np.int64)), np.atleast_1d(np.asarray(v, dtype=np.int64))
-        key = self.arc_u * self.n_nodes + self.arc_v  # sorted because arcs are sorted by (u, v)
-        want = u_a * self.n_nodes + v_a
-        pos = np.searchsorted(key, want)
-        pos = np.clip(pos, 0, max(len(key) - 1, 0))
-        ok = (len(key) > 0) & (key[pos] == want) if len(key) else np.zeros(len(want), dtype=bool)
-        return np.where(ok, pos, -1).astype(np.int64)
+        return _lookup(self._arc_key, u_a * self.n_nodes + v_a)
 
     def turn_index(self, a: npt.ArrayLike, b: npt.ArrayLike) -> IntArray:
         """Turn ids of (a, b) arc pairs; -1 where that pair is not a turn."""
         a_a, b_a = np.atleast_1d(np.asarray(a, dtype=np.int64)), np.atleast_1d(np.asarray(b, dtype=np.int64))
-        key = self.turn_a * self.n_arcs + self.turn_b
-        want = a_a * self.n_arcs + b_a
-        if not len(key):
-            return np.full(len(want), -1, dtype=np.int64)
-        pos = np.clip(np.searchsorted(key, want), 0, len(key) - 1)
-        return np.where(key[pos] == want, pos, -1).astype(np.int64)
+        return _lookup(self._turn_key, a_a * self.n_arcs + b_a)
 
     # ------------------------------------------------------------------ export
     def to_json_dict(self) -> dict[str, Any]:
@@ -206,6 +205,14 @@ class RoutingProblem:
             W_len=float(data.get("W_len", 0.0)),
             meta=dict(data.get("meta", {})),
         )
+
+
+def _lookup(sorted_keys: IntArray, want: IntArray) -> IntArray:
+    """Positions of ``want`` in ``sorted_keys``; -1 where absent."""
+    if not len(sorted_keys):
+        return np.full(len(want), -1, dtype=np.int64)
+    pos = np.clip(np.searchsorted(sorted_keys, want), 0, len(sorted_keys) - 1)
+    return np.where(sorted_keys[pos] == want, pos, -1).astype(np.int64)
 
 
 def _jsonable(obj: Any) -> Any:

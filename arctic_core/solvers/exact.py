@@ -119,29 +119,41 @@ def _guide_path(P: RoutingProblem, h: FloatArray) -> IntArray:
 
 def _valid_turns(P: RoutingProblem, h: FloatArray) -> npt.NDArray[np.bool_]:
     """Transitions a simple s->g path may use: not out of the goal, not back into the start, goal reachable."""
-    a, b = P.turn_a, P.turn_b
-    return (P.arc_v[a] != P.goal) & (P.arc_v[b] != P.start) & np.isfinite(h[P.arc_v[b]])
+    no_out = P.arc_v == P.goal  # per arc: a path stops at the goal
+    no_in = (P.arc_v == P.start) | ~np.isfinite(h[P.arc_v])  # per arc: never re-enter the start
+    return ~no_out[P.turn_a] & ~no_in[P.turn_b]
 
 
 def _astar(P: RoutingProblem, h: FloatArray, valid: npt.NDArray[np.bool_], upper: float) -> tuple[float, IntArray]:
-    """Shortest start->goal walk in the arc-expanded graph (A* via reduced costs and a cut-off)."""
+    """Shortest start->goal walk in the arc-expanded graph (A* via reduced costs and a cut-off).
+
+    Arc states that cannot lie on a walk cheaper than ``upper`` (forward cell distance to their
+    tail + their cost + h of their head > upper) are dropped before the search.
+    """
     m, s = P.n_arcs, P.start
-    a, b = P.turn_a, P.turn_b
     pot = h[P.arc_v]  # potential of each arc state
-    with np.errstate(invalid="ignore"):
-        red = P.arc_cost[b] + P.turn_w + pot[b] - pot[a]
-    red = np.where(valid, np.maximum(red, 0.0), np.inf)
+    fwd = csr_matrix((P.arc_cost, (P.arc_u, P.arc_v)), shape=(P.n_nodes, P.n_nodes))
+    d_s = np.asarray(dijkstra(fwd, directed=True, indices=s, limit=upper * (1 + 1e-9) + 1e-9), dtype=np.float64)
+    slack = upper * (1 + 1e-9) + 1e-9
+    keep_arc = d_s[P.arc_u] + P.arc_cost + pot <= slack
+    sel = np.flatnonzero(valid & keep_arc[P.turn_a] & keep_arc[P.turn_b])
+    a, b = P.turn_a[sel], P.turn_b[sel]
+    cost_pot = P.arc_cost + pot
+    red = np.maximum(cost_pot[b] + P.turn_w[sel] - pot[a], 0.0)
     lo, hi = P.arc_ptr[s], P.arc_ptr[s + 1]
     src_arcs = np.arange(lo, hi, dtype=np.int64)
-    src_ok = np.isfinite(pot[src_arcs]) & (P.arc_v[src_arcs] != s)
-    src_red = np.where(src_ok, np.maximum(P.arc_cost[src_arcs] + pot[src_arcs] - h[s], 0.0), np.inf)
-    indptr = np.concatenate([P.turn_ptr, [P.turn_ptr[-1] + len(src_arcs)]])
-    indices = np.concatenate([b, src_arcs])
+    src_arcs = src_arcs[keep_arc[src_arcs] & (P.arc_v[src_arcs] != s)]
+    src_red = np.maximum(cost_pot[src_arcs] - h[s], 0.0)
+    counts = np.bincount(a, minlength=m + 1)
+    counts[m] = len(src_arcs)
+    indptr = np.zeros(m + 2, dtype=np.int32)
+    np.cumsum(counts, out=indptr[1:])
+    indices = np.concatenate([b, src_arcs]).astype(np.int32)
     data = np.concatenate([red, src_red])
     M = csr_matrix((data, indices, indptr), shape=(m + 1, m + 1))
-    limit = (upper - h[s]) * (1 + 1e-9) + 1e-9 if np.isfinite(upper) else np.inf
+    limit = slack - h[s]
     dist, pred = dijkstra(M, directed=True, indices=m, return_predecessors=True, limit=limit)
-    goal_arcs = P.in_arcs[P.in_ptr[P.goal] : P.in_ptr[P.goal + 1]]
+    goal_arcs = P.in_arcs[P.in_ptr[P.goal]:P.in_ptr[P.goal + 1]]
     true = dist[goal_arcs] + h[s]
     best = int(np.argmin(true))
     if not np.isfinite(true[best]):  # cannot happen when upper is a real route; keep a clear error anyway

@@ -1,0 +1,111 @@
+"""The ``arctic-route data`` command group: ``synth``, ``inspect`` and ``fetch-cmems``.
+
+``register(subparsers)`` adds the group to the main parser; every sub-command sets
+``func`` (the handler, ``Namespace -> int`` exit code). Handlers raise
+:class:`~arctic_core.errors.ArcticCoreError` on bad input; ``cli.py`` turns those into
+a one-line message and exit code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+from typing import Any
+
+from arctic_core import cmems, icedata, synth
+
+log = logging.getLogger(__name__)
+
+
+def _out(text: str) -> None:
+    sys.stdout.write(text + ("" if text.endswith("\n") else "\n"))
+
+
+def cmd_synth(args: argparse.Namespace) -> int:
+    """Write the default synthetic scenario (CMEMS layout) and print its path."""
+    path = synth.write_default_scenario(args.out, days=args.days, grid_deg=args.grid_deg)
+    _out(str(path))
+    return 0
+
+
+def _fmt(v: float | None) -> str:
+    return "-" if v is None else f"{v:.3g}"
+
+
+def cmd_inspect(args: argparse.Namespace) -> int:
+    """Print what a sea-ice file holds and how it will be read."""
+    info = icedata.inspect_ice_file(args.file, var_map=args.var_map, group=args.group)
+    if args.json:
+        _out(json.dumps(info, indent=2))
+        return 0
+    g = info["grid"]
+    lines = [
+        f"file:    {info['path']}" + (f" (group {info['group']})" if info["group"] else ""),
+        f"source:  {info['source']}",
+        f"grid:    {g['kind']} {g['shape'][0]}x{g['shape'][1]}, lat {g['lat_min']:.2f}..{g['lat_max']:.2f}, "
+        f"lng {g['lng_min']:.2f}..{g['lng_max']:.2f}",
+        f"dates:   {', '.join(info['dates'])}",
+        f"ice-covered points (conc >= {info['ice_covered_threshold']}): {info['n_ice_covered_points']}",
+        "",
+        f"{'variable':<12} {'file name':<14} {'unit':<6} {'min':>8} {'mean':>8} {'max':>8}",
+    ]
+    for v in info["variables"]:
+        if v["missing"]:
+            lines.append(f"{v['canonical']:<12} {v['file_variable'] or '-':<14} {'':<6} {'(missing: term off)':>26}")
+            continue
+        s: dict[str, Any] = v["ice_covered"]
+        lines.append(f"{v['canonical']:<12} {v['file_variable']:<14} {v['units']:<6} {_fmt(s['min']):>8} "
+                     f"{_fmt(s['mean']):>8} {_fmt(s['max']):>8}")
+    if info["warnings"]:
+        lines += ["", "warnings:"] + [f"  - {w}" for w in info["warnings"]]
+    if info["notes"]:
+        lines += ["", "notes:"] + [f"  - {n}" for n in info["notes"]]
+    _out("\n".join(lines))
+    return 0
+
+
+def cmd_fetch_cmems(args: argparse.Namespace) -> int:
+    """Download CMEMS daily sea-ice fields (or print the request with --dry-run)."""
+    request = cmems.build_subset_request(cmems.parse_bbox(args.bbox), args.start, args.end, output=args.out)
+    if args.dry_run:
+        _out(json.dumps(request, indent=2))
+        return 0
+    path = cmems.fetch_cmems(request)
+    _out(str(path))
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> argparse.ArgumentParser:
+    """Add the ``data`` command group to the main parser's sub-parsers."""
+    data = subparsers.add_parser("data", help="sea-ice data: synthetic scenario, inspect a file, fetch CMEMS",
+                                 description="Sea-ice data files: make, inspect, download.")
+    sub = data.add_subparsers(dest="data_command", metavar="{synth,inspect,fetch-cmems}", required=True)
+
+    p = sub.add_parser("synth", help="write the default synthetic scenario (CMEMS layout)")
+    p.add_argument("--out", type=Path, default=None,
+                   help="output .nc file (default: the cached scenario in $ARCTIC_ROUTE_CACHE "
+                        "or ~/.cache/arctic-route)")
+    p.add_argument("--days", type=int, default=5, help="number of daily steps (default 5)")
+    p.add_argument("--grid-deg", type=float, default=0.25, help="grid spacing in degrees (default 0.25)")
+    p.set_defaults(func=cmd_synth)
+
+    p = sub.add_parser("inspect", help="show the variables, dates, ranges and missing terms of a NetCDF file")
+    p.add_argument("file", type=Path, metavar="FILE.nc")
+    p.add_argument("--var-map", default=None, metavar="FILE=CMEMS,...",
+                   help="map file variables to CMEMS names, e.g. cice=siconc,hice=sithick")
+    p.add_argument("--group", default=None, help="NetCDF4 group holding the variables (default: detected)")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=cmd_inspect)
+
+    p = sub.add_parser("fetch-cmems", help="download CMEMS daily sea-ice fields with copernicusmarine")
+    p.add_argument("--bbox", required=True, metavar="LAT0,LAT1,LON0,LON1",
+                   help="box; LON1 < LON0 or LON1 > 180 crosses the antimeridian (e.g. 60,85,20,195)")
+    p.add_argument("--start", required=True, metavar="YYYY-MM-DD")
+    p.add_argument("--end", required=True, metavar="YYYY-MM-DD")
+    p.add_argument("--out", required=True, type=Path, metavar="FILE.nc")
+    p.add_argument("--dry-run", action="store_true", help="print the request instead of sending it")
+    p.set_defaults(func=cmd_fetch_cmems)
+    return data
