@@ -86,8 +86,12 @@ def build_graph(cells: npt.ArrayLike) -> CellGraph:
     arc_u, arc_v = arc_u[order], arc_v[order]
     arc_km = geo.haversine_km(lat[arc_u], lng[arc_u], lat[arc_v], lng[arc_v])
     turn_a, turn_b = _turn_pairs(len(c), arc_u, arc_v)
-    i, j, k = arc_u[turn_a], arc_v[turn_a], arc_v[turn_b]
-    tcos = geo.turn_cos(lat[i], lng[i], lat[j], lng[j], lat[k], lng[k])
+    # turning angle = departure bearing of b at its tail - arrival bearing of a at its head;
+    # both are per-arc quantities, so the trigonometry runs once per arc, not once per turn
+    la_u, lo_u, la_v, lo_v = lat[arc_u], lng[arc_u], lat[arc_v], lng[arc_v]
+    arrive = geo.final_bearing_rad(la_u, lo_u, la_v, lo_v)
+    depart = geo.initial_bearing_rad(la_u, lo_u, la_v, lo_v)
+    tcos = np.cos(depart[turn_b] - arrive[turn_a])
     return CellGraph(c, lat, lng, arc_u, arc_v, arc_km, turn_a, turn_b, tcos)
 
 

@@ -24,6 +24,11 @@ log = logging.getLogger(__name__)
 
 MIN_RES, MAX_RES = 3, 7
 DEFAULT_SNAP_KM = 50.0
+#: A point outside the AOI polygon is still accepted when a sea cell lies this close: coastal ports
+#: (Sabetta is 1 km inland) sit just outside corridors drawn along the shore.
+AOI_EDGE_KM = 25.0
+#: Budget given to back ends that take one when the caller names none.
+DEFAULT_TIME_LIMIT_S = 30.0
 
 
 @dataclasses.dataclass(frozen=True, slots=True, kw_only=True)
@@ -220,7 +225,7 @@ def snap_point(G: graph.CellGraph, aoi: aoi_mod.AOI, point: tuple[float, float],
     inside = bool(np.asarray(aoi_mod.contains(aoi, np.array([lat]), np.array([lng])))[0])
     d = geo.haversine_km(lat, lng, G.lat, G.lng)
     i = int(np.argmin(d))
-    if not inside and d[i] > max_km / 10:
+    if not inside and d[i] > AOI_EDGE_KM:
         msg = (
             f"{role} {lat:.4f},{lng:.4f} lies outside the AOI '{aoi.name}' (nearest sea cell {d[i]:.0f} km away); "
             f"pick a point inside the corridor or use a larger AOI"
@@ -259,7 +264,7 @@ def build_problem(request: RouteRequest) -> BuiltProblem:
     s = snap_point(G, aoi, start_pt, "start", request.snap_km)
     g = snap_point(G, aoi, goal_pt, "goal", request.snap_km)
     if s.node == g.node:
-        msg = f"start and goal both snap to sea cell {s.cell}; choose points farther apart"
+        msg = f"start and goal both snap to the same sea cell {s.cell}; choose points farther apart"
         raise InvalidInputError(msg)
     day = _day_index(F, request.date)
     values = F.day(day)
@@ -288,7 +293,8 @@ def solve_problem(built: BuiltProblem, solver: str = "exact", *, time_limit_s: f
     """Solve a built problem with a back end and score its route with the evaluator."""
     from arctic_core import solvers
 
-    result = solvers.solve(built.problem, solver, time_limit_s=time_limit_s, **options)
+    budget = DEFAULT_TIME_LIMIT_S if time_limit_s is None else time_limit_s
+    result = solvers.solve(built.problem, solver, time_limit_s=budget, **options)
     return RouteOutcome(built, result, evaluate_route(built.problem, result.nodes))
 
 

@@ -1,0 +1,131 @@
+"""The arctic-route command line, end to end (real console script and in-process)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from arctic_core.cli import main
+from arctic_core.problem import RoutingProblem
+from arctic_core.solvers.exact import solve_exact
+
+ROUTE_KEYS = {"solver", "resolution", "optimal", "objective", "km", "zigzag_sum", "zigzag_pct", "co2_kg",
+              "selected_nodes", "solve_seconds", "build_seconds", "cells"}
+
+
+def _script() -> list[str]:
+    exe = Path(sys.executable).with_name("arctic-route")
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "arctic_core.cli"]
+
+
+def test_console_script_route_json(tmp_path: Path) -> None:
+    out = tmp_path / "route.geojson"
+    cmd = [*_script(), "route", "--from", "65.9,-169.0", "--to", "71.27,72.07", "--res", "5", "--solver", "exact",
+           "--out", str(out), "--json"]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=False)
+    assert proc.returncode == 0, proc.stderr
+    lines = [ln for ln in proc.stdout.splitlines() if ln.strip()]
+    assert len(lines) == 1  # exactly one JSON object on stdout
+    d = json.loads(lines[0])
+    assert ROUTE_KEYS <= d.keys()
+    assert d["solver"] == "exact" and d["optimal"] is True and d["resolution"] == 5
+    assert d["selected_nodes"] == len(d["cells"]) and d["co2_kg"] == pytest.approx(d["km"] * 500)
+    fc = json.loads(out.read_text())
+    route = fc["features"][0]
+    assert route["geometry"]["type"] in ("LineString", "MultiLineString")
+    assert route["properties"]["objective"] == pytest.approx(d["objective"])
+    for part in route["geometry"]["coordinates"] if route["geometry"]["type"] == "MultiLineString" else [
+            route["geometry"]["coordinates"]]:
+        assert all(abs(b[0] - a[0]) <= 180 for a, b in zip(part, part[1:], strict=False))
+
+
+def test_route_text_and_weights(capsys) -> None:
+    assert main(["route", "--preset", "small", "--weights", "W_turn=10,K_safety=20"]) == 0
+    text = capsys.readouterr().out
+    assert "exact: optimal" in text and "threshold thickness_m" in text and "start" in text
+
+
+def test_export_problem_resolves_to_same_optimum(tmp_path: Path, capsys) -> None:
+    p = tmp_path / "p.json"
+    assert main(["export-problem", "--preset", "small", "--out", str(p)]) == 0
+    d = json.loads(p.read_text())
+    assert {"nodes", "arcs", "turns", "start", "goal", "L_min", "L_max", "W_len"} <= d.keys()
+    assert {"h3", "lat", "lon"} <= d["nodes"][0].keys() and {"a", "b", "weight"} <= d["turns"][0].keys()
+    capsys.readouterr()
+    assert main(["route", "--preset", "small", "--json"]) == 0
+    direct = json.loads(capsys.readouterr().out)
+    again = solve_exact(RoutingProblem.from_json_dict(d))
+    assert again.objective_reported == pytest.approx(direct["objective"], rel=1e-6)
+
+
+def test_grid_geojson_and_parquet(tmp_path: Path, capsys) -> None:
+    g = tmp_path / "cells.geojson"
+    assert main(["grid", "--preset", "small", "--res", "5", "--out", str(g)]) == 0
+    n = len(json.loads(g.read_text())["features"])
+    assert n > 1000
+    pq = tmp_path / "cells.parquet"
+    assert main(["grid", "--preset", "small", "--res", "5", "--out", str(pq)]) == 0
+    import pandas as pd
+
+    assert len(pd.read_parquet(pq)) == n
+    assert f"{n} sea cells" in capsys.readouterr().out
+
+
+def test_weights_listing(capsys) -> None:
+    assert main(["weights"]) == 0
+    out = capsys.readouterr().out
+    assert "W_turn" in out and "K_safety" in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [
+        (["route", "--res", "9"], "resolution"),
+        (["route", "--from", "65.9"], "LAT,LON"),
+        (["route", "--weights", "W_turn=-1"], "W_turn"),
+        (["route", "--weights", "W_trun=1"], "unknown weight"),
+        (["route", "--from", "62.0,100.0"], "sea cell|AOI"),
+        (["route", "--date", "1999-01-01"], "available"),
+        (["route", "--data", "/nonexistent.nc"], "not found"),
+        (["route", "--solver", "nope"], "nope"),
+        (["grid", "--out", "x.txt"], ".geojson"),
+    ],
+)
+def test_bad_input_exit_2_with_message(argv, match, capsys) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.strip().splitlines()[-1].startswith("error: ")
+    assert "Traceback" not in err
+    import re
+
+    assert re.search(match, err), err
+
+
+def test_bad_geojson_aoi(tmp_path: Path, capsys) -> None:
+    bad = tmp_path / "bad.geojson"
+    bad.write_text('{"type": "LineString", "coordinates": [[0, 70], [10, 71]]}')
+    assert main(["route", "--aoi", str(bad), "--from", "70,5", "--to", "71,8"]) == 2
+    assert "polygon" in capsys.readouterr().err.lower()
+    bad.write_text("{not json")
+    assert main(["route", "--aoi", str(bad)]) == 2
+
+
+def test_missing_thickness_file(tmp_path: Path, capsys) -> None:
+    from arctic_core.synth import make_ice_dataset
+
+    ds = make_ice_dataset(1, (20, 40), "open_water").drop_vars("sithick")
+    f = tmp_path / "nothick.nc"
+    ds.to_netcdf(f)
+    assert main(["route", "--preset", "small", "--data", str(f)]) == 2
+    assert "sithick" in capsys.readouterr().err
+
+
+def test_help_mentions_commands() -> None:
+    proc = subprocess.run([*_script(), "--help"], capture_output=True, text=True, timeout=120, check=False)
+    assert proc.returncode == 0
+    for cmd in ("route", "grid", "export-problem", "data"):
+        assert cmd in proc.stdout

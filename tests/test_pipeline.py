@@ -1,0 +1,120 @@
+"""End-to-end pipeline on the embedded scenario: presets, snapping, antimeridian, land, bad inputs."""
+
+from __future__ import annotations
+
+import h3
+import numpy as np
+import pytest
+
+from arctic_core import pipeline
+from arctic_core.config import Weights
+from arctic_core.errors import InvalidInputError
+from arctic_core.pipeline import RouteRequest, build_problem, plan_route
+
+BERING = (65.9, -169.0)
+SABETTA = (71.27, 72.07)
+
+
+@pytest.fixture(scope="module")
+def nsr():
+    return build_problem(RouteRequest(start=BERING, goal=SABETTA))
+
+
+def test_nsr_problem_built(nsr) -> None:
+    P = nsr.problem
+    assert 12_000 < P.n_nodes < 15_000
+    assert P.n_turns > 20 * P.n_nodes  # ~5 onward moves per arc, ~6 arcs per cell
+    assert nsr.start.distance_km < 20 and nsr.goal.distance_km < 20  # Sabetta is ~1 km inland
+    assert len(nsr.thresholds.lines()) == 4
+    assert nsr.timings.keys() >= {"grid", "features", "costs"}
+
+
+def test_nsr_exact_route(nsr) -> None:
+    out = pipeline.solve_problem(nsr, "exact")
+    m, r = out.metrics, out.result
+    assert r.optimal and m.simple
+    cells = m.cells
+    assert cells[0] == nsr.start.cell and cells[-1] == nsr.goal.cell
+    assert all(h3.are_neighbor_cells(a, b) for a, b in zip(cells, cells[1:], strict=False))
+    assert 3500 < m.km < 6500
+    # the route crosses the antimeridian (Bering Strait is at -169, Sabetta at +72)
+    lngs = np.array([h3.cell_to_latlng(c)[1] for c in cells])
+    assert np.any(np.abs(np.diff(lngs)) > 180)
+    s = out.summary()
+    for key in ("solver", "resolution", "optimal", "objective", "km", "zigzag_sum", "zigzag_pct", "co2_kg",
+                "selected_nodes", "solve_seconds", "build_seconds", "cells"):
+        assert key in s
+
+
+def test_route_cells_do_not_touch_land(nsr) -> None:
+    """Independent check: exact polygon intersection of route hexagons with GSHHG pieces."""
+    import shapely
+
+    from arctic_core import land
+
+    out = pipeline.solve_problem(nsr, "exact")
+    idx = land.land_pieces()
+    for c in out.metrics.cells:
+        ring = [(lng, lat) for lat, lng in h3.cell_to_boundary(c)]
+        lngs = np.array([p[0] for p in ring])
+        if lngs.max() - lngs.min() > 180:
+            continue  # the grid tests cover cells across 180 degrees
+        hexagon = shapely.Polygon(ring)
+        hits = idx.tree.query(hexagon, predicate="intersects")
+        assert len(hits) == 0, f"route cell {c} touches land"
+
+
+def test_heavier_ice_weight_avoids_thick_ice(nsr) -> None:
+    base = pipeline.solve_problem(nsr, "exact")
+    heavy = plan_route(RouteRequest(start=BERING, goal=SABETTA, weights=Weights(K_safety=100.0, W_thick=10.0)))
+    F = nsr.features.day(0)["thickness_m"]
+    t_base = F[base.result.nodes].mean()
+    t_heavy = F[heavy.result.nodes].mean()
+    assert t_heavy <= t_base + 1e-9
+
+
+def test_presets_solve() -> None:
+    for name in ("small", "medium", "large"):
+        out = plan_route(RouteRequest(preset=name))
+        assert out.result.optimal, name
+        assert out.metrics.selected_nodes > 10
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"res": 9}, "resolution"),
+        ({"res": 2}, "resolution"),
+        ({"start": (91.0, 0.0)}, "out of range"),
+        ({"start": ("a", 0)}, "LAT,LON"),
+        ({"snap_km": -1.0}, "snap_km"),
+    ],
+)
+def test_bad_request(kwargs, match) -> None:
+    with pytest.raises(InvalidInputError, match=match):
+        RouteRequest(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("start", "goal", "match"),
+    [
+        ((62.0, 100.0), SABETTA, "km from the nearest sea cell|outside the AOI"),  # central Siberia
+        ((40.0, 0.0), SABETTA, "outside the AOI"),
+        (SABETTA, (71.271, 72.071), "same sea cell"),
+    ],
+)
+def test_bad_points(start, goal, match) -> None:
+    with pytest.raises(InvalidInputError, match=match):
+        build_problem(RouteRequest(start=start, goal=goal))
+
+
+def test_bad_date() -> None:
+    with pytest.raises(InvalidInputError, match="available"):
+        build_problem(RouteRequest(date="1999-01-01"))
+
+
+def test_parse_latlng() -> None:
+    assert pipeline.parse_latlng("65.9,-169.0", "--from") == (65.9, -169.0)
+    assert pipeline.parse_latlng("70, 190", "--from") == (70.0, -170.0)
+    with pytest.raises(InvalidInputError, match="LAT,LON"):
+        pipeline.parse_latlng("65.9", "--from")
