@@ -31,12 +31,13 @@ log = logging.getLogger(__name__)
 FloatArray = npt.NDArray[np.float64]
 
 #: Bump when the scenario's physics or layout change: cached files are keyed by it.
-SCENARIO_VERSION = 1
+SCENARIO_VERSION = 2
 DEFAULT_SEED = 20241101
 #: First day of the default scenario (late season: freeze-up on the Siberian shelf).
 DEFAULT_START = dt.date(2024, 11, 1)
-#: Default scenario box: lat 60..85N, lng 20E..195E (= -165, across the antimeridian).
-DEFAULT_BBOX = (60.0, 85.0, 20.0, 195.0)
+#: Default scenario box: lat 60..85N, lng 20E..240E (= -120, across the antimeridian): the whole `nsr`
+#: preset, from the Barents Sea to the Beaufort Sea.
+DEFAULT_BBOX = (60.0, 85.0, 20.0, 240.0)
 TIME_UNITS = "days since 1950-01-01"
 FILL_VALUE = np.float32(1.0e20)
 
@@ -159,12 +160,12 @@ def to_cmems_dataset(lat: FloatArray, lng: FloatArray, fields: dict[str, FloatAr
 # ----------------------------------------------------------------------------- default scenario
 
 
-# ice-edge latitude (deg N) along the corridor at the first day, at unwrapped longitudes 20..195
-_EDGE_LNG = np.array([20, 40, 55, 65, 75, 90, 120, 150, 170, 180, 190, 200], dtype=np.float64)
-_EDGE_LAT = np.array([78.5, 77.5, 75.5, 73.0, 71.0, 69.0, 68.0, 68.0, 68.5, 69.0, 68.0, 66.5])
+# ice-edge latitude (deg N) along the corridor at the first day, at unwrapped longitudes 20..240
+_EDGE_LNG = np.array([20, 40, 55, 65, 75, 90, 120, 150, 170, 180, 190, 200, 215, 240], dtype=np.float64)
+_EDGE_LAT = np.array([78.5, 77.5, 75.5, 73.0, 71.0, 69.0, 68.0, 68.0, 68.5, 69.0, 68.0, 66.5, 70.5, 71.5])
 # first-year ice thickness far inside the edge (m), by longitude: thinner Kara, thicker East Siberian
-_FYI_LNG = np.array([20, 60, 90, 120, 150, 170, 200], dtype=np.float64)
-_FYI_H = np.array([0.45, 0.50, 0.58, 0.62, 0.68, 0.66, 0.55])
+_FYI_LNG = np.array([20, 60, 90, 120, 150, 170, 200, 240], dtype=np.float64)
+_FYI_H = np.array([0.45, 0.50, 0.58, 0.62, 0.68, 0.66, 0.55, 0.60])
 
 
 def make_default_scenario(*, days: int = 5, grid_deg: float = 0.25, seed: int = DEFAULT_SEED,

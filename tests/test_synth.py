@@ -49,9 +49,9 @@ def test_layout_is_cmems(scenario: xr.Dataset) -> None:
         assert da.attrs["standard_name"] == std and da.attrs["units"] == units and da.attrs["long_name"]
     assert scenario["latitude"].attrs["units"] == "degrees_north"
     assert scenario["longitude"].attrs["units"] == "degrees_east"
-    assert scenario.sizes == {"time": 5, "latitude": 101, "longitude": 701}
+    assert scenario.sizes == {"time": 5, "latitude": 101, "longitude": 881}
     lng = scenario["longitude"].values
-    assert lng[0] == 20 and lng[-1] == 195 and (np.diff(lng) > 0).all()  # monotone across 180
+    assert lng[0] == 20 and lng[-1] == 240 and (np.diff(lng) > 0).all()  # monotone across 180
 
 
 def test_written_file_attributes(tmp_path: Path) -> None:
@@ -143,7 +143,7 @@ def test_read_back_through_open_ice_dataset(tmp_path: Path) -> None:
 
 def test_default_path_cached(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     p = synth.default_scenario_path()
-    assert p.parent == tmp_path / "cache" and "v1" in p.name
+    assert p.parent == tmp_path / "cache" and f"v{synth.SCENARIO_VERSION}" in p.name
     t0 = time.perf_counter()
     first = synth.write_default_scenario()
     elapsed = time.perf_counter() - t0
