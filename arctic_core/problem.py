@@ -109,6 +109,24 @@ class RoutingProblem:
         return float(self.W_len * (low * low + high * high))
 
     @functools.cached_property
+    def forward_csr(self) -> Any:
+        """Cell graph with arc costs as a SciPy CSR matrix (u -> v)."""
+        from scipy.sparse import csr_matrix
+
+        n = self.n_nodes
+        return csr_matrix((self.arc_cost, self.arc_v.astype(np.int32), self.arc_ptr.astype(np.int32)), shape=(n, n))
+
+    @functools.cached_property
+    def reverse_csr(self) -> Any:
+        """Cell graph with arc costs, arcs reversed (v -> u), as a SciPy CSR matrix."""
+        from scipy.sparse import csr_matrix
+
+        n = self.n_nodes
+        order = self.in_arcs
+        return csr_matrix((self.arc_cost[order], self.arc_u[order].astype(np.int32), self.in_ptr.astype(np.int32)),
+                          shape=(n, n))
+
+    @functools.cached_property
     def _arc_key(self) -> IntArray:
         return self.arc_u * self.n_nodes + self.arc_v  # sorted because arcs are sorted by (u, v)
 

@@ -17,6 +17,8 @@ from arctic_core.solvers.base import SolveResult
 IntArray = npt.NDArray[np.int64]
 FloatArray = npt.NDArray[np.float64]
 
+#: Width (in cells) of the band around the guide route searched first for a tight cut-off.
+BAND_RINGS = 3
 #: Hard cap on hop layers of the length-window search (a route of more arcs is not searched).
 MAX_HOP_LAYERS = 20_000
 
@@ -49,14 +51,17 @@ def solve_exact(problem: RoutingProblem, *, time_limit_s: float | None = None) -
     t0 = time.perf_counter()
     P = problem
     s = P.start
-    h = _distance_to_goal(P)
+    h, nxt = _distance_to_goal(P)
     if not np.isfinite(h[s]):
         raise NoRouteError(_unreachable_reason(P))
-    guide = _guide_path(P, h)
+    guide = _guide_path(P, nxt)
     upper = _walk_cost(P, guide)
 
     valid_turn = _valid_turns(P, h)
-    walk_cost, arcs = _astar(P, h, valid_turn, upper)
+    # a quick exact search in a band around the guide route tightens the cut-off of the full search
+    band = _band(P, guide, rings=BAND_RINGS)
+    upper_band, _ = _astar(P, h, valid_turn, upper, keep_nodes=band)
+    walk_cost, arcs = _astar(P, h, valid_turn, min(upper, upper_band))
     nodes = _arcs_to_nodes(P, arcs)
     notes: list[str] = []
     hops = len(arcs)
@@ -96,23 +101,21 @@ def solve_exact(problem: RoutingProblem, *, time_limit_s: float | None = None) -
 
 
 # ---------------------------------------------------------------------------- search pieces
-def _distance_to_goal(P: RoutingProblem) -> FloatArray:
-    """Exact cell-level distance to the goal using arc costs only (turns ignored)."""
-    rev = csr_matrix((P.arc_cost, (P.arc_v, P.arc_u)), shape=(P.n_nodes, P.n_nodes))
-    return np.asarray(dijkstra(rev, directed=True, indices=P.goal), dtype=np.float64)
+def _distance_to_goal(P: RoutingProblem) -> tuple[FloatArray, IntArray]:
+    """Exact cell-level distance to the goal using arc costs only (turns ignored), and next hops."""
+    h, nxt = dijkstra(P.reverse_csr, directed=True, indices=P.goal, return_predecessors=True)
+    return np.asarray(h, dtype=np.float64), np.asarray(nxt, dtype=np.int64)
 
 
-def _guide_path(P: RoutingProblem, h: FloatArray) -> IntArray:
-    """A cell-level shortest path start->goal, read off h (a feasible route: an upper bound)."""
+def _guide_path(P: RoutingProblem, nxt: IntArray) -> IntArray:
+    """The cell-level shortest path start->goal (a feasible route: an upper bound)."""
     nodes = [P.start]
+    step = nxt.tolist()
     cur = P.start
     for _ in range(P.n_nodes):
         if cur == P.goal:
             break
-        lo, hi = P.arc_ptr[cur], P.arc_ptr[cur + 1]
-        nxt_v = P.arc_v[lo:hi]
-        score = P.arc_cost[lo:hi] + h[nxt_v]
-        cur = int(nxt_v[int(np.argmin(score))])
+        cur = step[cur]
         nodes.append(cur)
     return np.asarray(nodes, dtype=np.int64)
 
@@ -124,18 +127,37 @@ def _valid_turns(P: RoutingProblem, h: FloatArray) -> npt.NDArray[np.bool_]:
     return ~no_out[P.turn_a] & ~no_in[P.turn_b]
 
 
-def _astar(P: RoutingProblem, h: FloatArray, valid: npt.NDArray[np.bool_], upper: float) -> tuple[float, IntArray]:
+def _band(P: RoutingProblem, route: IntArray, *, rings: int) -> npt.NDArray[np.bool_]:
+    """Cells within ``rings`` steps of a route (vectorised breadth-first growth over the arcs)."""
+    inside = np.zeros(P.n_nodes, dtype=bool)
+    inside[route] = True
+    for _ in range(rings):
+        inside[P.arc_v[inside[P.arc_u]]] = True
+    return inside
+
+
+def _astar(
+    P: RoutingProblem,
+    h: FloatArray,
+    valid: npt.NDArray[np.bool_],
+    upper: float,
+    *,
+    keep_nodes: npt.NDArray[np.bool_] | None = None,
+) -> tuple[float, IntArray]:
     """Shortest start->goal walk in the arc-expanded graph (A* via reduced costs and a cut-off).
 
-    Arc states that cannot lie on a walk cheaper than ``upper`` (forward cell distance to their
-    tail + their cost + h of their head > upper) are dropped before the search.
+    Only arc states that can lie on a walk no dearer than ``upper`` are searched; with
+    ``keep_nodes`` the search is further restricted to arcs between those cells (the result
+    is then a feasible walk, an upper bound, not the optimum).
     """
     m, s = P.n_arcs, P.start
     pot = h[P.arc_v]  # potential of each arc state
-    fwd = csr_matrix((P.arc_cost, (P.arc_u, P.arc_v)), shape=(P.n_nodes, P.n_nodes))
-    d_s = np.asarray(dijkstra(fwd, directed=True, indices=s, limit=upper * (1 + 1e-9) + 1e-9), dtype=np.float64)
     slack = upper * (1 + 1e-9) + 1e-9
-    keep_arc = d_s[P.arc_u] + P.arc_cost + pot <= slack
+    if keep_nodes is None:
+        d_s = np.asarray(dijkstra(P.forward_csr, directed=True, indices=s, limit=slack), dtype=np.float64)
+        keep_arc = d_s[P.arc_u] + P.arc_cost + pot <= slack
+    else:
+        keep_arc = keep_nodes[P.arc_u] & keep_nodes[P.arc_v]
     sel = np.flatnonzero(valid & keep_arc[P.turn_a] & keep_arc[P.turn_b])
     a, b = P.turn_a[sel], P.turn_b[sel]
     cost_pot = P.arc_cost + pot
