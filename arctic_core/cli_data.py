@@ -15,7 +15,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from arctic_core import cmems, icedata, synth
+from arctic_core import cmems, costs, icedata, synth
+from arctic_core.config import ConcDirection
 
 log = logging.getLogger(__name__)
 
@@ -38,6 +39,8 @@ def _fmt(v: float | None) -> str:
 def cmd_inspect(args: argparse.Namespace) -> int:
     """Print what a sea-ice file holds and how it will be read."""
     info = icedata.inspect_ice_file(args.file, var_map=args.var_map, group=args.group)
+    info["thresholds"] = file_thresholds(args.file, var_map=args.var_map, group=args.group,
+                                         percentile=args.percentile, date=args.date)
     if args.json:
         _out(json.dumps(info, indent=2))
         return 0
@@ -59,12 +62,27 @@ def cmd_inspect(args: argparse.Namespace) -> int:
         s: dict[str, Any] = v["ice_covered"]
         lines.append(f"{v['canonical']:<12} {v['file_variable']:<14} {v['units']:<6} {_fmt(s['min']):>8} "
                      f"{_fmt(s['mean']):>8} {_fmt(s['max']):>8}")
+    th = info["thresholds"]
+    lines += ["", f"thresholds on {th['date']} (P{th['percentile']:g} of ice-covered grid points; a route uses "
+              "the same rule over its corridor's cells):"]
+    lines += [f"  {line}" for line in th["lines"]]
     if info["warnings"]:
         lines += ["", "warnings:"] + [f"  - {w}" for w in info["warnings"]]
     if info["notes"]:
         lines += ["", "notes:"] + [f"  - {n}" for n in info["notes"]]
     _out("\n".join(lines))
     return 0
+
+
+def file_thresholds(path: str, *, var_map: str | None, group: str | None, percentile: float,
+                    date: str | None) -> dict[str, Any]:
+    """Warning thresholds derived from one day of a file's grid points (as costs.derive_thresholds)."""
+    ice = icedata.open_ice_dataset(path, var_map=var_map, group=group)
+    day = ice.day_index(date)
+    values = {name: ice.ds[name].isel(time=day).values.ravel() for name in costs.PENALTY_VARS if name in ice.ds}
+    th = costs.derive_thresholds(values, percentile=percentile, conc_direction=ConcDirection.HIGH,
+                                 missing=frozenset(ice.missing))
+    return {"date": str(ice.dates[day]), "percentile": percentile, "lines": th.lines(), "by_var": th.to_dict()}
 
 
 def cmd_fetch_cmems(args: argparse.Namespace) -> int:
@@ -97,6 +115,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p.add_argument("--var-map", default=None, metavar="FILE=CMEMS,...",
                    help="map file variables to CMEMS names, e.g. cice=siconc,hice=sithick")
     p.add_argument("--group", default=None, help="NetCDF4 group holding the variables (default: detected)")
+    p.add_argument("--percentile", type=float, default=75.0,
+                   help="percentile of ice-covered values used as warning threshold (default 75)")
+    p.add_argument("--date", default=None, metavar="YYYY-MM-DD", help="day for the thresholds (default: the first)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=cmd_inspect)
 

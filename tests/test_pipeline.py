@@ -118,3 +118,23 @@ def test_parse_latlng() -> None:
     assert pipeline.parse_latlng("70, 190", "--from") == (70.0, -170.0)
     with pytest.raises(InvalidInputError, match="LAT,LON"):
         pipeline.parse_latlng("65.9", "--from")
+
+
+def test_route_on_real_topaz_fields(shared_dir) -> None:
+    """Both real TOPAZ4 grids, end to end: missing terms switch off with a visible warning."""
+    seaice = shared_dir / "data" / "seaice"
+    for preset, name in (("small", "topaz4_201001_nextsimdg_init_25km_NH.nc"),
+                         ("large", "topaz4_201001_nextsimdg_init_topaz128x128.nc")):
+        out = plan_route(RouteRequest(preset=preset, data_path=str(seaice / name), var_map="cice=siconc,hice=sithick"))
+        assert out.result.optimal
+        warn = " ".join(out.built.warnings)
+        assert "ice-age term is off" in warn and "drift term" in warn
+        assert not out.built.thresholds.by_var["age_yr"].active
+        assert out.built.thresholds.by_var["thickness_m"].active
+        assert str(out.built.features.dates[0]) == "2010-01-01"
+
+
+def test_real_file_without_thickness_is_named(shared_dir) -> None:
+    f = shared_dir / "data" / "seaice" / "nsidc_g10010_sic_mean_1981_2020_0p25deg.nc"
+    with pytest.raises(InvalidInputError, match="sithick"):
+        build_problem(RouteRequest(preset="small", data_path=str(f), var_map="seaice_conc=siconc"))
