@@ -182,7 +182,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_instance_options(r)
     r.add_argument("--solver", default="exact", help="back end: exact (default), cqm-local, dwave-hybrid, gurobi, "
                    "cplex, scip")
-    r.add_argument("--time-limit", type=float, default=None, metavar="S", help="budget of back ends that take one (default 30)")
+    r.add_argument("--time-limit", type=float, default=None, metavar="S",
+                   help="budget of back ends that take one (default 30)")
     r.add_argument("--out", default=None, metavar="FILE.geojson", help="write the route as GeoJSON")
     r.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     r.set_defaults(func=cmd_route)

@@ -67,7 +67,8 @@ def evaluate_route(
     arcs = P.arc_index(v[:-1], v[1:])
     if np.any(arcs < 0):
         bad = int(np.flatnonzero(arcs < 0)[0])
-        msg = f"route step {bad} ({P.cell_str(v[bad])[0]} -> {P.cell_str(v[bad + 1])[0]}) is not an arc between adjacent sea cells"
+        a, b = P.cell_str(v[bad])[0], P.cell_str(v[bad + 1])[0]
+        msg = f"route step {bad} ({a} -> {b}) is not an arc between adjacent sea cells"
         raise InvalidInputError(msg)
     terms = {name: float(arr[arcs].sum()) for name, arr in P.arc_terms.items()}
     arc_total = float(P.arc_cost[arcs].sum())

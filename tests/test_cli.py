@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import subprocess
 import sys
@@ -31,7 +32,7 @@ def test_console_script_route_json(tmp_path: Path) -> None:
     lines = [ln for ln in proc.stdout.splitlines() if ln.strip()]
     assert len(lines) == 1  # exactly one JSON object on stdout
     d = json.loads(lines[0])
-    assert ROUTE_KEYS <= d.keys()
+    assert d.keys() >= ROUTE_KEYS
     assert d["solver"] == "exact" and d["optimal"] is True and d["resolution"] == 5
     assert d["selected_nodes"] == len(d["cells"]) and d["co2_kg"] == pytest.approx(d["km"] * 500)
     fc = json.loads(out.read_text())
@@ -40,7 +41,7 @@ def test_console_script_route_json(tmp_path: Path) -> None:
     assert route["properties"]["objective"] == pytest.approx(d["objective"])
     for part in route["geometry"]["coordinates"] if route["geometry"]["type"] == "MultiLineString" else [
             route["geometry"]["coordinates"]]:
-        assert all(abs(b[0] - a[0]) <= 180 for a, b in zip(part, part[1:], strict=False))
+        assert all(abs(b[0] - a[0]) <= 180 for a, b in itertools.pairwise(part))
 
 
 def test_route_text_and_weights(capsys) -> None:

@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+import itertools
+
 import h3
 import numpy as np
 import pandas as pd
 import pytest
 
-from arctic_core.export import cell_polygon, cells_to_geojson, cells_to_parquet, route_feature_collection, split_antimeridian
+from arctic_core.export import (
+    cell_polygon,
+    cells_to_geojson,
+    cells_to_parquet,
+    route_feature_collection,
+    split_antimeridian,
+)
 
 
 def test_split_across_antimeridian_east() -> None:
@@ -15,7 +23,7 @@ def test_split_across_antimeridian_east() -> None:
     assert len(parts) == 2
     assert parts[0][-1][0] == 180.0 and parts[1][0][0] == -180.0
     assert parts[0][-1][1] == pytest.approx(70.5) and parts[1][0][1] == pytest.approx(70.5)
-    assert all(abs(b[0] - a[0]) <= 180 for part in parts for a, b in zip(part, part[1:], strict=False))
+    assert all(abs(b[0] - a[0]) <= 180 for part in parts for a, b in itertools.pairwise(part))
 
 
 def test_split_across_antimeridian_west_and_none() -> None:

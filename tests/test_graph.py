@@ -20,7 +20,7 @@ def test_disk_arc_and_turn_counts() -> None:
     # no U-turns, every turn is consecutive
     assert np.all(G.arc_v[G.turn_a] == G.arc_u[G.turn_b])
     assert np.all(G.arc_u[G.turn_a] != G.arc_v[G.turn_b])
-    for a, b in zip(G.turn_a, G.turn_b, strict=True):
+    for _a, b in zip(G.turn_a, G.turn_b, strict=True):
         assert h3.are_neighbor_cells(h3.int_to_str(int(G.cells[G.arc_u[b]])), h3.int_to_str(int(G.cells[G.arc_v[b]])))
     # turning angles on a hexagonal grid: 0, 60 or 120 degrees (within distortion)
     theta = np.degrees(np.arccos(np.clip(G.turn_cos, -1, 1)))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import h3
 import numpy as np
 import pytest
@@ -35,7 +37,7 @@ def test_nsr_exact_route(nsr) -> None:
     assert r.optimal and m.simple
     cells = m.cells
     assert cells[0] == nsr.start.cell and cells[-1] == nsr.goal.cell
-    assert all(h3.are_neighbor_cells(a, b) for a, b in zip(cells, cells[1:], strict=False))
+    assert all(h3.are_neighbor_cells(a, b) for a, b in itertools.pairwise(cells))
     assert 3500 < m.km < 6500
     # the route crosses the antimeridian (Bering Strait is at -169, Sabetta at +72)
     lngs = np.array([h3.cell_to_latlng(c)[1] for c in cells])
