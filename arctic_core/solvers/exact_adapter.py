@@ -1,0 +1,27 @@
+"""Registry adapter of the certified-optimal arc-expanded search (:mod:`arctic_core.solvers.exact`)."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+from arctic_core.model import RoutingModel
+from arctic_core.problem import RoutingProblem
+from arctic_core.solvers._common import Solver
+from arctic_core.solvers.base import SolveResult
+from arctic_core.solvers.exact import solve_exact
+
+
+class ExactSolver(Solver):
+    """Arc-expanded A* with the exact hop-indexed length window; needs no CQM."""
+
+    name: ClassVar[str] = "exact"
+    label: ClassVar[str] = "Exact (arc-expanded A*, certified)"
+    extra: ClassVar[str] = "built in"
+    needs_model: ClassVar[bool] = False
+
+    def solve(
+        self, problem: RoutingProblem, *, model: RoutingModel | None, time_limit_s: float, **opts: Any
+    ) -> SolveResult:
+        """Certified optimum (``model`` unused)."""
+        del model, opts
+        return solve_exact(problem, time_limit_s=time_limit_s)

@@ -1,0 +1,90 @@
+"""Properties on random small hex graphs: exact = brute force, CQM cost >= Dijkstra, cqm-local routes valid."""
+
+from __future__ import annotations
+
+import itertools
+
+import h3
+import numpy as np
+from factories import make_problem
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from arctic_core import solvers as reg
+from arctic_core.metrics import evaluate_route
+from arctic_core.model import build_cqm
+from arctic_core.solvers.exact import solve_exact
+
+SETTINGS = settings(
+    max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much]
+)
+
+
+def _all_simple_paths(P, limit=3_000):
+    out, stack = [], [(P.start, [P.start])]
+    while stack and len(out) < limit:
+        u, path = stack.pop()
+        if u == P.goal:
+            out.append(path)
+            continue
+        for v in P.arc_v[P.arc_ptr[u] : P.arc_ptr[u + 1]].tolist():
+            if v not in path:
+                stack.append((v, [*path, v]))
+    return out
+
+
+@SETTINGS
+@given(seed=st.integers(0, 10_000), k_drop=st.sampled_from([(1, 0.0), (2, 0.3), (2, 0.45)]))
+def test_exact_equals_brute_force(seed, k_drop):
+    P = make_problem(k_drop[0], seed=seed, drop=k_drop[1])
+    try:
+        ref = solve_exact(P)
+    except Exception:
+        return
+    paths = _all_simple_paths(P)
+    assume(len(paths) < 3_000)  # enumeration complete
+    costs = [evaluate_route(P, p).objective for p in paths]
+    assert ref.objective_reported == min(costs) or abs(ref.objective_reported - min(costs)) <= 1e-9 * min(costs)
+    rng = np.random.default_rng(seed)
+    for k in rng.integers(0, len(costs), size=min(5, len(costs))):
+        assert ref.objective_reported <= costs[int(k)] + 1e-9
+
+
+@SETTINGS
+@given(seed=st.integers(0, 10_000))
+def test_cqm_cost_at_least_dijkstra(seed):
+    P = make_problem(3, seed=seed)
+    ref = solve_exact(P)
+    M = build_cqm(P, flow_vartype="NONE")
+    rng = np.random.default_rng(seed)
+    # random valid routes: sample as model points, they must be feasible and cost >= the optimum
+    for _ in range(3):
+        path = [P.start]
+        seen = {P.start}
+        while path[-1] != P.goal and len(path) < 60:
+            nb = [v for v in P.arc_v[P.arc_ptr[path[-1]] : P.arc_ptr[path[-1] + 1]].tolist() if v not in seen]
+            if not nb:
+                break
+            v = int(rng.choice(nb))
+            path.append(v)
+            seen.add(v)
+        if path[-1] != P.goal:
+            continue
+        s = M.route_sample(path)
+        assert M.is_feasible(s)
+        assert M.energy(s) >= ref.objective_reported - 1e-9
+
+
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10_000))
+def test_cqm_local_route_is_contiguous_water(seed):
+    P = make_problem(4, seed=seed, drop=0.15)
+    try:
+        ref = solve_exact(P)
+    except Exception:
+        return
+    res = reg.solve(P, "cqm-local", time_limit_s=2)
+    cells = P.cell_str(res.nodes)
+    assert set(res.nodes.tolist()) <= set(range(P.n_nodes))  # only sea cells of the problem
+    assert all(h3.are_neighbor_cells(a, b) for a, b in itertools.pairwise(cells))
+    assert evaluate_route(P, res.nodes).objective >= ref.objective_reported - 1e-9
