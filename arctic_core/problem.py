@@ -109,6 +109,11 @@ class RoutingProblem:
         return float(self.W_len * (low * low + high * high))
 
     @functools.cached_property
+    def turn_csr(self) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.int32]]:
+        """(indptr, indices) of the arc-expanded graph (row a: the arcs b that may follow a), int32."""
+        return self.turn_ptr.astype(np.int32), self.turn_b.astype(np.int32)
+
+    @functools.cached_property
     def forward_csr(self) -> Any:
         """Cell graph with arc costs as a SciPy CSR matrix (u -> v)."""
         from scipy.sparse import csr_matrix

@@ -117,3 +117,17 @@ def test_beats_random_paths() -> None:
             G[u][v]["weight"] = rng.uniform(0.1, 10)
         path = nx.shortest_path(G, P.start, P.goal, weight="weight")
         assert evaluate_route(P, path).objective >= opt - 1e-9
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_compiled_kernel_equals_scipy_search(seed: int, monkeypatch) -> None:
+    """The numba A* and the SciPy reduced-cost Dijkstra certify the same optimum."""
+    from arctic_core.solvers import _astar_kernel
+
+    P = make_problem(k=6, seed=seed, weights=Weights(W_turn=float(seed * 3), W_drift=1.0))
+    assert _astar_kernel.available()
+    fast = solve_exact(P)
+    monkeypatch.setattr(_astar_kernel, "available", lambda: False)
+    slow = solve_exact(P)
+    assert fast.optimal and slow.optimal
+    assert fast.objective_reported == pytest.approx(slow.objective_reported, rel=1e-12)

@@ -12,6 +12,7 @@ from scipy.sparse.csgraph import dijkstra
 from arctic_core.errors import NoRouteError
 from arctic_core.graph import components
 from arctic_core.problem import RoutingProblem
+from arctic_core.solvers import _astar_kernel
 from arctic_core.solvers.base import SolveResult
 
 IntArray = npt.NDArray[np.int64]
@@ -57,18 +58,21 @@ def solve_exact(problem: RoutingProblem, *, time_limit_s: float | None = None) -
     guide = _guide_path(P, nxt)
     upper = _walk_cost(P, guide)
 
-    valid_turn = _valid_turns(P, h)
-    # a quick exact search in a band around the guide route tightens the cut-off of the full search
-    band = _band(P, guide, rings=BAND_RINGS)
-    upper_band, _ = _astar(P, h, valid_turn, upper, keep_nodes=band)
-    walk_cost, arcs = _astar(P, h, valid_turn, min(upper, upper_band))
+    if _astar_kernel.available():
+        walk_cost, arcs = _astar_compiled(P, h, upper)
+    else:
+        valid_turn = _valid_turns(P, h)
+        # a quick exact search in a band around the guide route tightens the cut-off of the full search
+        band = _band(P, guide, rings=BAND_RINGS)
+        upper_band, _ = _astar(P, h, valid_turn, upper, keep_nodes=band)
+        walk_cost, arcs = _astar(P, h, valid_turn, min(upper, upper_band))
     nodes = _arcs_to_nodes(P, arcs)
     notes: list[str] = []
     hops = len(arcs)
     in_window = hops >= P.L_min and (P.L_max == 0 or hops <= P.L_max)
     bound = walk_cost + P.phi_len(hops)
     if not in_window:
-        bound, nodes, layer_note = _length_window(P, valid_turn, hops)
+        bound, nodes, layer_note = _length_window(P, _valid_turns(P, h), hops)
         notes.append(layer_note)
 
     simple = len(np.unique(nodes)) == len(nodes)
@@ -127,6 +131,21 @@ def _valid_turns(P: RoutingProblem, h: FloatArray) -> npt.NDArray[np.bool_]:
     return ~no_out[P.turn_a] & ~no_in[P.turn_b]
 
 
+def _astar_compiled(P: RoutingProblem, h: FloatArray, upper: float) -> tuple[float, IntArray]:
+    """The same search as :func:`_astar`, in the compiled kernel: it stops at the first goal arc settled."""
+    s = P.start
+    src = np.arange(P.arc_ptr[s], P.arc_ptr[s + 1], dtype=np.int64)
+    slack = upper * (1 + 1e-9) + 1e-9 if np.isfinite(upper) else np.inf
+    end, cost, pred = _astar_kernel.astar(P.turn_ptr, P.turn_b, P.turn_w, P.arc_cost, P.arc_v, h, src, s, P.goal,
+                                          slack)
+    if end < 0:  # cannot happen when upper is a real route; keep a clear error anyway
+        raise NoRouteError(_unreachable_reason(P))
+    chain = [int(end)]
+    while pred[chain[-1]] >= 0:
+        chain.append(int(pred[chain[-1]]))
+    return float(cost), np.asarray(chain[::-1], dtype=np.int64)
+
+
 def _band(P: RoutingProblem, route: IntArray, *, rings: int) -> npt.NDArray[np.bool_]:
     """Cells within ``rings`` steps of a route (vectorised breadth-first growth over the arcs)."""
     inside = np.zeros(P.n_nodes, dtype=bool)
@@ -151,27 +170,39 @@ def _astar(
     is then a feasible walk, an upper bound, not the optimum).
     """
     m, s = P.n_arcs, P.start
-    pot = h[P.arc_v]  # potential of each arc state
+    pot = h[P.arc_v]  # potential of each arc state (inf where the goal is unreachable)
     slack = upper * (1 + 1e-9) + 1e-9
-    if keep_nodes is None:
-        d_s = np.asarray(dijkstra(P.forward_csr, directed=True, indices=s, limit=slack), dtype=np.float64)
-        keep_arc = d_s[P.arc_u] + P.arc_cost + pot <= slack
-    else:
-        keep_arc = keep_nodes[P.arc_u] & keep_nodes[P.arc_v]
-    sel = np.flatnonzero(valid & keep_arc[P.turn_a] & keep_arc[P.turn_b])
-    a, b = P.turn_a[sel], P.turn_b[sel]
     cost_pot = P.arc_cost + pot
-    red = np.maximum(cost_pot[b] + P.turn_w[sel] - pot[a], 0.0)
     lo, hi = P.arc_ptr[s], P.arc_ptr[s + 1]
     src_arcs = np.arange(lo, hi, dtype=np.int64)
-    src_arcs = src_arcs[keep_arc[src_arcs] & (P.arc_v[src_arcs] != s)]
+    src_ok = np.isfinite(pot[src_arcs]) & (P.arc_v[src_arcs] != s)
+    if keep_nodes is None:
+        # the whole arc-expanded graph in the problem's own turn CSR; excluded moves weigh inf
+        with np.errstate(invalid="ignore"):
+            red = cost_pot[P.turn_b] + P.turn_w - pot[P.turn_a]
+        data_main = np.where(valid, np.maximum(red, 0.0), np.inf)
+        del red
+        indptr_main, indices_main = P.turn_csr
+    else:
+        keep_arc = keep_nodes[P.arc_u] & keep_nodes[P.arc_v] & np.isfinite(pot)
+        arcs = np.flatnonzero(keep_arc)
+        cnt = P.turn_ptr[arcs + 1] - P.turn_ptr[arcs]
+        first = np.repeat(P.turn_ptr[arcs] - (np.cumsum(cnt) - cnt), cnt)
+        tids = first + np.arange(int(cnt.sum()), dtype=np.int64)
+        tids = tids[valid[tids] & keep_arc[P.turn_b[tids]]]
+        a, b = P.turn_a[tids], P.turn_b[tids]
+        data_main = np.maximum(cost_pot[b] + P.turn_w[tids] - pot[a], 0.0)
+        counts = np.bincount(a, minlength=m)
+        indptr_main = np.zeros(m + 1, dtype=np.int32)
+        np.cumsum(counts, out=indptr_main[1:])
+        indices_main = b.astype(np.int32)
+        src_ok &= keep_arc[src_arcs]
+    src_arcs = src_arcs[src_ok]
     src_red = np.maximum(cost_pot[src_arcs] - h[s], 0.0)
-    counts = np.bincount(a, minlength=m + 1)
-    counts[m] = len(src_arcs)
-    indptr = np.zeros(m + 2, dtype=np.int32)
-    np.cumsum(counts, out=indptr[1:])
-    indices = np.concatenate([b, src_arcs]).astype(np.int32)
-    data = np.concatenate([red, src_red])
+    indptr = np.concatenate([indptr_main, [indptr_main[-1] + len(src_arcs)]]).astype(np.int32)
+    indices = np.concatenate([indices_main, src_arcs.astype(np.int32)])
+    data = np.concatenate([data_main, src_red])
+    del data_main
     M = csr_matrix((data, indices, indptr), shape=(m + 1, m + 1))
     limit = slack - h[s]
     dist, pred = dijkstra(M, directed=True, indices=m, return_predecessors=True, limit=limit)
