@@ -10,7 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from arctic_core import geo
-from arctic_core.config import ConcDirection, Weights
+from arctic_core.config import EARTH_RADIUS_KM, ConcDirection, Weights
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -136,6 +136,38 @@ def penalty(values: npt.ArrayLike, th: Threshold) -> FloatArray:
     return np.clip(p, 0.0, 1.0)
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class ArcGeometry:
+    """Weight- and endpoint-independent arc geometry, computed once per graph.
+
+    ``mid``: unit vectors (m, 3) of the arcs' great-circle midpoints; ``dir``: unit
+    tangent vectors (m, 3) at the midpoints in the direction of travel.
+    """
+
+    mid: FloatArray
+    dir: FloatArray
+
+    def east_north(self) -> tuple[FloatArray, FloatArray]:
+        """sin and cos of each arc's true bearing at its midpoint (east and north components of dir)."""
+        x, y, z = self.mid[:, 0], self.mid[:, 1], self.mid[:, 2]
+        dx, dy, dz = self.dir[:, 0], self.dir[:, 1], self.dir[:, 2]
+        c = np.maximum(np.hypot(x, y), 1e-15)  # cos(latitude)
+        east = (-y * dx + x * dy) / c
+        north = -z * (x * dx + y * dy) / c + c * dz
+        return east, north
+
+
+def arc_geometry(lat: FloatArray, lng: FloatArray, arc_u: IntArray, arc_v: IntArray) -> ArcGeometry:
+    """Midpoints and travel directions of arcs (the great circle through u, v at its midpoint is parallel to v - u)."""
+    xyz = geo.to_xyz(lat, lng)
+    a, b = xyz[arc_u], xyz[arc_v]
+    mid = a + b
+    mid /= np.linalg.norm(mid, axis=1, keepdims=True)
+    d = b - a
+    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-15)
+    return ArcGeometry(mid, d)
+
+
 @dataclasses.dataclass(frozen=True)
 class ArcCosts:
     """Per-arc cost terms (already weighted) and the unweighted penalties behind them."""
@@ -158,6 +190,7 @@ def arc_costs(
     weights: Weights,
     thresholds: Thresholds,
     arc_km: FloatArray | None = None,
+    geometry: ArcGeometry | None = None,
 ) -> ArcCosts:
     """Edge costs c_ij of SPEC.md for every directed arc.
 
@@ -165,7 +198,8 @@ def arc_costs(
            + W_side sigma_ij + W_lat lambda_ij + W_dist km_ij + W_drift drift_ij + H
 
     sigma_ij: distance of the arc midpoint from the start-goal great circle divided by the
-    start-goal distance (>= 0). lambda_ij = 1 - cos(heading of the arc - heading of the
+    start-goal distance (>= 0). All arc headings are taken at the arc's great-circle midpoint.
+    lambda_ij = 1 - cos(heading of the arc - heading of the
     axis at the arc midpoint), the axis heading being the direction parallel to the
     start->goal great circle (0 along the axis towards the goal, 2 backwards).
     drift_ij: the component (m/s) of the mean ice drift of i and j against the arc
@@ -190,21 +224,28 @@ def arc_costs(
         p_conc = penalty(np.maximum(conc[arc_u], conc[arc_v]), th[CONC])
     p_snow = penalty(pair_max(SNOW), th[SNOW])
 
-    la_u, lo_u, la_v, lo_v = lat[arc_u], lng[arc_u], lat[arc_v], lng[arc_v]
-    km = geo.haversine_km(la_u, lo_u, la_v, lo_v) if arc_km is None else arc_km
-    mid_lat, mid_lng = geo.midpoint(la_u, lo_u, la_v, lo_v)
+    geom = arc_geometry(lat, lng, arc_u, arc_v) if geometry is None else geometry
+    km = geo.haversine_km(lat[arc_u], lng[arc_u], lat[arc_v], lng[arc_v]) if arc_km is None else arc_km
+    s_xyz, g_xyz = geo.to_xyz(lat[start], lng[start]), geo.to_xyz(lat[goal], lng[goal])
     d_sg = float(geo.haversine_km(lat[start], lng[start], lat[goal], lng[goal]))
-    xtd = geo.cross_track_km(mid_lat, mid_lng, lat[start], lng[start], lat[goal], lng[goal])
-    sigma = xtd / max(d_sg, 1e-9)
-    heading = geo.initial_bearing_rad(mid_lat, mid_lng, la_v, lo_v)
-    lam = 1.0 - np.cos(heading - axis_bearing_rad(mid_lat, mid_lng, lat[start], lng[start], lat[goal], lng[goal]))
-    lam = np.clip(lam, 0.0, 2.0)
+    n = np.cross(s_xyz, g_xyz)
+    n_norm = float(np.linalg.norm(n))
+    p, d = geom.mid, geom.dir
+    if n_norm < 1e-12:  # start and goal (anti)podal: no axis, no side/lateral deviation
+        sigma = np.zeros(len(arc_u))
+        lam = np.zeros(len(arc_u))
+    else:
+        n = n / n_norm
+        sigma = np.abs(np.arcsin(np.clip(p @ n, -1.0, 1.0))) * EARTH_RADIUS_KM / max(d_sg, 1e-9)
+        t = np.cross(n, p)  # direction parallel to the start->goal great circle at each midpoint
+        t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-15)
+        lam = np.clip(1.0 - np.einsum("ij,ij->i", d, t), 0.0, 2.0)
 
     u_ms, v_ms = vals.get(DRIFT_U, zeros_cells), vals.get(DRIFT_V, zeros_cells)
     du = 0.5 * (u_ms[arc_u] + u_ms[arc_v])
     dv = 0.5 * (v_ms[arc_u] + v_ms[arc_v])
-    arc_heading = geo.initial_bearing_rad(la_u, lo_u, la_v, lo_v)
-    against = np.maximum(0.0, -(du * np.sin(arc_heading) + dv * np.cos(arc_heading)))
+    east_c, north_c = geom.east_north()
+    against = np.maximum(0.0, -(du * east_c + dv * north_c))
 
     terms = {
         "ice": w.K_safety * (w.W_thick * p_thick + w.W_age * p_age + w.W_conc * p_conc + w.W_snow * p_snow),

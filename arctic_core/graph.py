@@ -38,6 +38,7 @@ class CellGraph:
     turn_a: IntArray
     turn_b: IntArray
     turn_cos: FloatArray
+    geometry: costs.ArcGeometry
 
     @property
     def res(self) -> int:
@@ -92,7 +93,8 @@ def build_graph(cells: npt.ArrayLike) -> CellGraph:
     arrive = geo.final_bearing_rad(la_u, lo_u, la_v, lo_v)
     depart = geo.initial_bearing_rad(la_u, lo_u, la_v, lo_v)
     tcos = np.cos(depart[turn_b] - arrive[turn_a])
-    return CellGraph(c, lat, lng, arc_u, arc_v, arc_km, turn_a, turn_b, tcos)
+    geometry = costs.arc_geometry(lat, lng, arc_u, arc_v)
+    return CellGraph(c, lat, lng, arc_u, arc_v, arc_km, turn_a, turn_b, tcos, geometry)
 
 
 def _turn_pairs(n: int, arc_u: IntArray, arc_v: IntArray) -> tuple[IntArray, IntArray]:
@@ -133,6 +135,7 @@ def graph_to_problem(
         weights=weights,
         thresholds=thresholds,
         arc_km=G.arc_km,
+        geometry=G.geometry,
     )
     tw = costs.turn_weights(G.turn_cos, weights)
     info = {"weights": weights.to_dict(), "thresholds": thresholds.to_dict(), "res": G.res}

@@ -122,10 +122,11 @@ def test_beats_random_paths() -> None:
 @pytest.mark.parametrize("seed", range(6))
 def test_compiled_kernel_equals_scipy_search(seed: int, monkeypatch) -> None:
     """The numba A* and the SciPy reduced-cost Dijkstra certify the same optimum."""
-    from arctic_core.solvers import _astar_kernel
+    from arctic_core.solvers import _astar_kernel, exact
 
     P = make_problem(k=6, seed=seed, weights=Weights(W_turn=float(seed * 3), W_drift=1.0))
     assert _astar_kernel.available()
+    monkeypatch.setattr(exact, "KERNEL_MIN_TURNS", 0)
     fast = solve_exact(P)
     monkeypatch.setattr(_astar_kernel, "available", lambda: False)
     slow = solve_exact(P)
