@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import h3
 import h3.api.numpy_int as h3n
 import numpy as np
@@ -43,11 +41,12 @@ def nearest(lat, lng, point):
 
 
 @pytest.mark.parametrize("name", list(PRESETS))
-def test_preset_size_from_asset_is_fast(name):
+def test_preset_size_from_shipped_asset(name, monkeypatch):
     aoi = get_preset(name)
-    t0 = time.perf_counter()
+    # a newcomer with a preset never computes cells nor loads the landmask
+    monkeypatch.setattr(grid, "compute_sea_cells", lambda *a, **k: pytest.fail("computed instead of the asset"))
+    monkeypatch.setattr(grid, "_cache_path", lambda *a, **k: pytest.fail("looked in the user cache, not the asset"))
     cells = grid.sea_cells(aoi, 5)
-    assert time.perf_counter() - t0 < 0.2
     target, tol = SIZES[name]
     assert abs(len(cells) - target) <= tol * target
     assert cells.dtype == np.uint64

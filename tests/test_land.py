@@ -6,7 +6,6 @@ Needs the land cache (built once, ~20 s, on first use; then < 1 s to load).
 from __future__ import annotations
 
 import json
-import time
 
 import h3.api.numpy_int as h3n
 import numpy as np
@@ -40,10 +39,10 @@ def test_pieces_are_small_polygons(pieces):
     assert shapely.bounds(pieces.geoms)[:, 1].min() >= land.LAND_MIN_LAT - 1e-9
 
 
-def test_cache_reloads_fast(pieces):
-    t0 = time.perf_counter()
-    land._read_geoms(land._pieces_path())
-    assert time.perf_counter() - t0 < 1.5
+def test_cache_reloads_without_rebuilding(pieces, monkeypatch):
+    monkeypatch.setattr(land, "build_land_pieces", lambda: pytest.fail("rebuilt the land pieces"))
+    again = land._read_geoms(land._pieces_path())
+    assert again is not None and len(again) > 50_000
 
 
 @pytest.mark.parametrize("res", [5, 6, 7])

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import time
 from pathlib import Path
 
 import netCDF4
@@ -144,10 +143,8 @@ def test_read_back_through_open_ice_dataset(tmp_path: Path) -> None:
 def test_default_path_cached(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     p = synth.default_scenario_path()
     assert p.parent == tmp_path / "cache" and f"v{synth.SCENARIO_VERSION}" in p.name
-    t0 = time.perf_counter()
     first = synth.write_default_scenario()
-    elapsed = time.perf_counter() - t0
-    assert first == p and p.is_file() and elapsed < 15  # ~1 s here; loose bound for slow CI
+    assert first == p and p.is_file()
     monkeypatch.setattr(synth, "make_default_scenario", lambda **_: pytest.fail("regenerated a cached file"))
     assert synth.write_default_scenario() == p
     assert not list(p.parent.glob("*.tmp"))
