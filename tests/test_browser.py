@@ -1,0 +1,144 @@
+"""Real-browser test: the dashboard in Debian's headless Chromium (click two sea hexes, run exact, see the route)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from browser_support import (
+    CHROMIUM,
+    DECK_CANVAS,
+    ROOT,
+    ice_pixel_fraction,
+    launch_chromium,
+    mercator_px,
+    running_app,
+    wait_healthy,
+    wait_idle,
+    wait_map_drawn,
+)
+
+pytestmark = [
+    pytest.mark.browser,
+    pytest.mark.skipif(
+        not CHROMIUM.exists(),
+        reason="Debian's chromium is not installed at /usr/bin/chromium "
+        "(scripts/test.sh installs it with apt-get when run as root)",
+    ),
+]
+playwright_api = pytest.importorskip(
+    "playwright.sync_api", reason="PyPI playwright is not installed (pip install -e .[test])"
+)
+
+ARTIFACTS = ROOT / "test-artifacts"
+PRESET = "small"
+
+
+def _targets(width: float, height: float) -> list[tuple[str, float, float]]:
+    """Two interior sea cells of the preset's grid and their pixels in the flat map's first frame."""
+    import h3
+
+    from arctic_core import pipeline, viz
+    from ui import constants
+
+    aoi = pipeline.load_aoi(PRESET, None, None)
+    G = pipeline.sea_graph(aoi, constants.DEFAULT_RES)
+    frame = viz.frame_for(G.lat, G.lng, view="flat")
+    deg = np.bincount(G.arc_u, minlength=G.n_nodes)
+    xy = np.array(
+        [
+            mercator_px(la, lo, c_lat=frame.lat, c_lng=frame.lng, zoom=frame.zoom, width=width, height=height)
+            for la, lo in zip(G.lat, G.lng, strict=True)
+        ]
+    )
+    ok = (deg == 6) & (xy[:, 0] > 40) & (xy[:, 0] < width - 40) & (xy[:, 1] > 40) & (xy[:, 1] < height - 40)
+    idx = np.flatnonzero(ok)
+    assert idx.size > 10, "too few interior cells visible in the first frame"
+    order = idx[np.argsort(xy[idx, 0])]
+    picks = [order[len(order) // 5], order[4 * len(order) // 5]]
+    return [(h3.int_to_str(int(G.cells[i])), float(xy[i, 0]), float(xy[i, 1])) for i in picks]
+
+
+def test_click_two_hexes_and_run_exact(tmp_path: Path) -> None:
+    ARTIFACTS.mkdir(exist_ok=True)
+    with running_app(log_path=tmp_path / "streamlit.log") as (base, proc, _), playwright_api.sync_playwright() as p:
+        wait_healthy(base, proc)
+        browser = launch_chromium(p)
+        page = browser.new_page(viewport={"width": 1440, "height": 900})
+        try:
+            page.goto(f"{base}/?preset={PRESET}&view=flat")
+            wait_map_drawn(page)
+            box = page.locator(DECK_CANVAS).first.bounding_box()
+            assert box is not None
+            (start_cell, sx, sy), (goal_cell, gx, gy) = _targets(box["width"], box["height"])
+            _click_until(page, sx, sy, f"Start set to sea cell {start_cell}")
+            _click_until(page, gx, gy, f"Goal set to sea cell {goal_cell}")
+            page.get_by_role("button", name="Run and keep").click()
+            page.get_by_text(re.compile(r"Run #1 exact")).wait_for(timeout=60_000)
+            body = page.inner_text("body")
+            for label in ("Objective", "Gap to optimum", "Selected nodes", "Distance", "Zigzag", "CO2", "Solve time"):
+                assert label in body
+            assert re.search(r"\d+ km", body), "no route distance shown"
+            assert "Traceback" not in body
+            wait_idle(page)
+            page.locator(DECK_CANVAS).first.scroll_into_view_if_needed()
+            wait_map_drawn(page)
+            page.screenshot(path=str(ARTIFACTS / "dashboard_flat_route.png"), full_page=True)
+            canvas_png = page.locator(DECK_CANVAS).first.screenshot()
+            assert _route_pixels(canvas_png) > 20, "the route line is not drawn on the map"
+        finally:
+            browser.close()
+
+
+def test_globe_view_renders(tmp_path: Path) -> None:
+    ARTIFACTS.mkdir(exist_ok=True)
+    with running_app(log_path=tmp_path / "streamlit.log") as (base, proc, _), playwright_api.sync_playwright() as p:
+        wait_healthy(base, proc)
+        browser = launch_chromium(p)
+        page = browser.new_page(viewport={"width": 1440, "height": 900})
+        try:
+            page.goto(f"{base}/?view=globe")
+            wait_map_drawn(page)
+            page.get_by_text("Live exact route").first.wait_for(timeout=30_000)
+            wait_idle(page)
+            page.screenshot(path=str(ARTIFACTS / "dashboard_globe.png"), full_page=False)
+            assert ice_pixel_fraction(page.locator(DECK_CANVAS).first.screenshot()) > 0.05
+        finally:
+            browser.close()
+
+
+def _click_until(page: object, cx: float, cy: float, expect: str, attempts: int = 4) -> None:
+    """Click a map pixel (canvas coordinates) until the app confirms it.
+
+    deck.gl in software WebGL can miss a click while it redraws.
+    """
+    for i in range(attempts):
+        box = page.locator(DECK_CANVAS).first.bounding_box()  # type: ignore[attr-defined]
+        x, y = box["x"] + cx, box["y"] + cy
+        page.mouse.move(x, y)  # type: ignore[attr-defined]
+        page.wait_for_timeout(700)  # type: ignore[attr-defined]
+        page.mouse.click(x, y)  # type: ignore[attr-defined]
+        try:
+            page.get_by_text(expect).wait_for(timeout=8_000)  # type: ignore[attr-defined]
+        except playwright_api.TimeoutError:
+            if i == attempts - 1:
+                page.screenshot(path=str(ARTIFACTS / "failed_click.png"))  # type: ignore[attr-defined]
+                raise
+            continue
+        return
+
+
+def _route_pixels(png: bytes) -> int:
+    """Pixels of the live route's near-black line or a run's red line in a canvas screenshot."""
+    import io
+
+    from PIL import Image
+
+    img = Image.open(io.BytesIO(png)).convert("RGB")
+    return sum(
+        1
+        for r, g, b in (img.get_flattened_data() if hasattr(img, "get_flattened_data") else img.getdata())
+        if (r < 50 and g < 50 and b < 50) or (r > 200 and g < 60 and b < 100)
+    )

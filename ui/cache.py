@@ -1,0 +1,126 @@
+"""Streamlit caches over arctic_core, keyed by real inputs (paths with mtimes, frozen configs).
+
+* ``st.cache_resource`` holds the heavy, read-only stage objects (AOI, sea-cell graph,
+  cell features): they are frozen dataclasses of numpy arrays that nothing mutates, and
+  ``st.cache_data`` would unpickle a copy on every rerun (tens of ms at res 5, which the
+  300 ms slider budget cannot spare). The same objects back ``pipeline``'s own lru caches,
+  so ``pipeline.build_problem`` never rebuilds the grid or the features either.
+* ``st.cache_data`` holds everything small and pure (map layer JSON, land, data summaries).
+* Nothing per user is cached: runs live in session state (``ui/state.py``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import streamlit as st
+
+from arctic_core import grid, pipeline, viz
+from arctic_core.land import assets_dir
+
+log = logging.getLogger(__name__)
+
+UPLOAD_DIR = Path(tempfile.gettempdir()) / "arctic-route-uploads"
+
+
+def mtime(path: str | None) -> float | None:
+    """Modification time of ``path`` (None for no path or a missing file: the core reports that)."""
+    if not path:
+        return None
+    p = Path(path)
+    return p.stat().st_mtime if p.exists() else None
+
+
+@st.cache_resource(show_spinner=False, max_entries=8)
+def stages(
+    preset: str | None,
+    aoi_path: str | None,
+    aoi_mtime: float | None,
+    res: int,
+    data_path: str | None,
+    data_mtime: float | None,
+    var_map: str | None,
+) -> tuple[Any, Any, Any]:
+    """(AOI, CellGraph, CellFeatures) of a scenario; the mtimes are part of the key only."""
+    aoi = pipeline.load_aoi(preset, aoi_path, aoi_mtime)
+    G = pipeline.sea_graph(aoi, res)
+    F = pipeline.cell_features(aoi, res, data_path, var_map, data_mtime)
+    log.info("built scenario %s res %d: %d cells, %d days", aoi.name, res, G.n_nodes, len(F.dates))
+    return aoi, G, F
+
+
+def scenario(
+    preset: str | None, aoi_path: str | None, res: int, data_path: str | None, var_map: str | None
+) -> tuple[Any, Any, Any]:
+    """:func:`stages` keyed by the files' current mtimes."""
+    return stages(preset, aoi_path, mtime(aoi_path), res, data_path, mtime(data_path), var_map)
+
+
+@st.cache_data(show_spinner=False, max_entries=32)
+def hex_layer(
+    preset: str | None,
+    aoi_path: str | None,
+    aoi_mtime: float | None,
+    res: int,
+    data_path: str | None,
+    data_mtime: float | None,
+    var_map: str | None,
+    day: int,
+    layer: str,
+) -> tuple[str, float, float, int]:
+    """(records JSON, vmin, vmax, n cells) of the ice map layer for one day."""
+    _, G, F = stages(preset, aoi_path, aoi_mtime, res, data_path, data_mtime, var_map)
+    recs, (vmin, vmax) = viz.hex_records(grid.cells_to_str(G.cells), F.day(day), layer, F.missing)
+    return viz.records_json(recs), vmin, vmax, len(recs)
+
+
+@st.cache_data(show_spinner=False)
+def _land_asset(path: str, path_mtime: float | None) -> dict[str, Any]:
+    del path_mtime
+    return json.loads(Path(path).read_text(encoding="utf-8"))
+
+
+@st.cache_data(show_spinner=False, max_entries=16)
+def land_layer(bbox: tuple[float, float, float, float]) -> dict[str, Any] | None:
+    """Land polygons around ``bbox`` from the shipped offline layer (None if the asset is missing)."""
+    path = assets_dir() / "land_arctic.geojson"
+    if not path.is_file():
+        log.warning("offline land layer %s is missing: the map shows no land", path)
+        return None
+    return viz.land_records(viz.clip_land(_land_asset(str(path), mtime(str(path))), bbox))
+
+
+@st.cache_data(show_spinner=False, ttl=300)
+def solver_choices() -> list[tuple[str, str, bool, str]]:
+    """(name, label, available, reason) of every back end (rechecked every 5 minutes)."""
+    from arctic_core import solvers
+
+    return solvers.available_solvers()
+
+
+@st.cache_data(show_spinner=False, max_entries=16)
+def inspect_data(path: str, path_mtime: float | None, var_map: str | None) -> dict[str, Any]:
+    """:func:`arctic_core.icedata.inspect_ice_file` summary (raises the core's DataError on a bad file)."""
+    from arctic_core import icedata
+
+    del path_mtime
+    return icedata.inspect_ice_file(path, var_map=var_map or None)
+
+
+def save_upload(data: bytes, name: str) -> Path:
+    """Store an uploaded file under a name keyed by its content hash (re-uploads reuse the file)."""
+    digest = hashlib.sha256(data).hexdigest()[:16]
+    suffix = Path(name).suffix.lower() or ".nc"
+    UPLOAD_DIR.mkdir(parents=True, exist_ok=True)
+    target = UPLOAD_DIR / f"{digest}{suffix}"
+    if not target.is_file() or target.stat().st_size != len(data):
+        tmp = target.with_suffix(target.suffix + ".part")
+        tmp.write_bytes(data)
+        tmp.replace(target)
+        log.info("saved upload %s (%d bytes) as %s", name, len(data), target)
+    return target
