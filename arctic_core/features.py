@@ -14,6 +14,7 @@ import dataclasses
 import datetime as dt
 import itertools
 import logging
+from pathlib import Path
 
 import h3
 import h3.api.basic_int as h3i
@@ -209,3 +210,58 @@ def _fill_nearest(values: FloatArray, jobs: list[tuple[int, int, npt.NDArray[np.
             max_chord = max(max_chord, float(np.max(dist)))
         values[empty, k, t] = grid[answers[qkey]]
     return 2.0 * EARTH_RADIUS_KM * float(np.arcsin(min(1.0, max_chord / 2.0)))
+
+
+# ----------------------------------------------------------------------------- on-disk cache
+#: Bump when map_features changes what it computes, so stale cached features are not reused.
+FEATURES_CACHE_VERSION = 1
+
+
+def save_features(F: CellFeatures, path: str | Path) -> Path:
+    """Write features to a compressed .npz (values, cells, counts) with its metadata as JSON inside."""
+    import json
+
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    meta = {
+        "version": FEATURES_CACHE_VERSION,
+        "variables": list(F.variables),
+        "dates": [d.isoformat() for d in F.dates],
+        "missing": sorted(F.missing),
+        "warnings": list(F.warnings),
+        "filled_from_nearest": int(F.filled_from_nearest),
+        "max_fill_km": float(F.max_fill_km),
+    }
+    tmp = p.with_name(p.name + ".tmp.npz")
+    np.savez_compressed(tmp, cells=F.cells, values=F.values, n_points_per_cell=F.n_points_per_cell,
+                        meta=np.array(json.dumps(meta)))
+    tmp.replace(p)
+    return p
+
+
+def load_features(path: str | Path, cells: npt.ArrayLike) -> CellFeatures | None:
+    """Features saved by :func:`save_features` for exactly these ``cells``; None if absent or stale."""
+    import json
+
+    p = Path(path)
+    if not p.is_file():
+        return None
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            if meta.get("version") != FEATURES_CACHE_VERSION or not np.array_equal(z["cells"], cells):
+                return None
+            return CellFeatures(
+                cells=z["cells"].astype(np.uint64),
+                variables=tuple(meta["variables"]),
+                values=z["values"].astype(np.float64),
+                dates=tuple(dt.date.fromisoformat(d) for d in meta["dates"]),
+                missing=frozenset(meta["missing"]),
+                warnings=tuple(meta["warnings"]),
+                n_points_per_cell=z["n_points_per_cell"].astype(np.int64),
+                filled_from_nearest=int(meta["filled_from_nearest"]),
+                max_fill_km=float(meta["max_fill_km"]),
+            )
+    except (OSError, ValueError, KeyError):  # a damaged cache file is recomputed, never fatal
+        log.warning("ignoring unreadable features cache %s", p)
+        return None

@@ -195,11 +195,26 @@ def ice_data(data_path: str | None, var_map: str | None, mtime: float | None, bb
 
 @functools.lru_cache(maxsize=8)
 def cell_features(aoi: aoi_mod.AOI, res: int, data_path: str | None, var_map: str | None, mtime: float | None) -> Any:
-    """F[cell, variable, day] of the AOI's sea cells."""
-    from arctic_core import features
+    """F[cell, variable, day] of the AOI's sea cells (kept on disk too, keyed by AOI, res and data file)."""
+    import hashlib
+
+    from arctic_core import features, land, synth
 
     G = sea_graph(aoi, res)
-    return features.map_features(ice_data(data_path, var_map, mtime, aoi_bbox(aoi)), G.cells)
+    path = Path(data_path) if data_path else synth.write_default_scenario()
+    st = path.stat()
+    key = "|".join(map(str, (aoi.key, res, path.resolve(), st.st_mtime_ns, st.st_size, var_map,
+                             features.FEATURES_CACHE_VERSION)))
+    cached = land.cache_dir() / "features" / f"{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
+    found = features.load_features(cached, G.cells)
+    if found is not None:
+        return found
+    F = features.map_features(ice_data(data_path, var_map, mtime, aoi_bbox(aoi)), G.cells)
+    try:
+        features.save_features(F, cached)
+    except OSError as exc:  # a read-only cache only costs time
+        log.warning("could not cache features in %s: %s", cached, exc)
+    return F
 
 
 def aoi_bbox(aoi: aoi_mod.AOI, pad_deg: float = 1.0) -> tuple[float, float, float, float]:

@@ -31,4 +31,6 @@ if [ ! -f "$STAMP" ] || [ "$(cat "$STAMP")" != "$WANT" ]; then
   .venv/bin/python -m pip install -q --upgrade pip
   .venv/bin/python -m pip install -q -e ".${EXTRAS}"
   echo "$WANT" > "$STAMP"
+  # warm the caches a first dashboard page needs (embedded scenario, features of the default corridor)
+  .venv/bin/arctic-route route --preset nsr >/dev/null 2>&1 || echo "setup: warm-up route failed (the dashboard will compute it on first use)" >&2
 fi

@@ -140,3 +140,23 @@ def test_real_file_without_thickness_is_named(shared_dir) -> None:
     f = shared_dir / "data" / "seaice" / "nsidc_g10010_sic_mean_1981_2020_0p25deg.nc"
     with pytest.raises(InvalidInputError, match="sithick"):
         build_problem(RouteRequest(preset="small", data_path=str(f), var_map="seaice_conc=siconc"))
+
+
+def test_features_disk_cache_roundtrip(tmp_path, monkeypatch) -> None:
+    """A second process-equivalent build reads F from disk, and a changed data file is recomputed."""
+    from arctic_core import features, land, synth
+
+    monkeypatch.setenv("ARCTIC_ROUTE_CACHE", str(tmp_path))
+    data = tmp_path / "ice.nc"
+    synth.write_default_scenario(data, days=2)
+    req = RouteRequest(preset="small", data_path=str(data))
+    pipeline.cell_features.cache_clear()
+    first = build_problem(req).features
+    assert list((land.cache_dir() / "features").glob("*.npz"))
+    pipeline.cell_features.cache_clear()
+    monkeypatch.setattr(features, "map_features", lambda *a, **k: pytest.fail("recomputed cached features"))
+    again = build_problem(req).features
+    np.testing.assert_array_equal(again.values, first.values)
+    assert again.dates == first.dates and again.missing == first.missing and again.variables == first.variables
+    assert features.load_features(next((land.cache_dir() / "features").glob("*.npz")), first.cells[:-1]) is None
+    pipeline.cell_features.cache_clear()
