@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from factories import make_problem
 
 from arctic_core.config import Weights
 from arctic_core.errors import InvalidInputError
 from arctic_core.metrics import evaluate_route
 from arctic_core.model import Pruning, build_cqm
 from arctic_core.solvers.exact import solve_exact
+from factories import make_problem
 
 
 def test_sizes_per_family_full_disk():

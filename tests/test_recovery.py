@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-from factories import make_problem
 
 from arctic_core.model import build_cqm
 from arctic_core.recovery import recover_from_arcs, recover_route
 from arctic_core.solvers.exact import solve_exact
+from factories import make_problem
 
 
 def _route_arcs(P, nodes):

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from factories import make_problem
 
 from arctic_core import solvers as reg
 from arctic_core.config import Weights
@@ -13,6 +12,7 @@ from arctic_core.errors import InfeasibleModelError, InvalidInputError, LicenceL
 from arctic_core.metrics import evaluate_route
 from arctic_core.model import build_cqm
 from arctic_core.solvers.exact import solve_exact
+from factories import make_problem
 
 AVAILABLE = {name for name, _, ok, _ in reg.available_solvers() if ok}
 EXACT_BACKENDS = ["exact", "gurobi", "cplex", "scip"]

@@ -69,7 +69,7 @@ def astar(
     return k(turn_ptr, turn_b, turn_w, arc_cost, arc_v, h, src_arcs, start, goal, upper)  # type: ignore[no-any-return]
 
 
-def _astar_impl(turn_ptr, turn_b, turn_w, arc_cost, arc_v, h, src_arcs, start, goal, upper):  # type: ignore[no-untyped-def]  # noqa: ANN001, ANN202, PLR0914
+def _astar_impl(turn_ptr, turn_b, turn_w, arc_cost, arc_v, h, src_arcs, start, goal, upper):  # type: ignore[no-untyped-def]
     m = arc_cost.shape[0]
     g = np.full(m, np.inf)
     pred = np.full(m, -1, dtype=np.int64)

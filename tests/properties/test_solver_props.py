@@ -6,7 +6,6 @@ import itertools
 
 import h3
 import numpy as np
-from factories import make_problem
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -14,6 +13,7 @@ from arctic_core import solvers as reg
 from arctic_core.metrics import evaluate_route
 from arctic_core.model import build_cqm
 from arctic_core.solvers.exact import solve_exact
+from factories import make_problem
 
 SETTINGS = settings(
     max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much]
