@@ -22,6 +22,9 @@ from arctic_core.solvers.base import SolveResult
 
 #: CPLEX error code of the Community (promotional) edition's size limit.
 CPXERR_RESTRICTED_VERSION = 1016
+#: Probe models never need more than this: Community Edition stops at 1,000 variables and 1,000
+#: constraints, so an engine that takes 1,001 of each is a full one.
+PROBE_CAP = 1001
 
 
 class CplexSolver(Solver):
@@ -118,8 +121,12 @@ def _probe(n_vars: int, n_cons: int) -> bool:
 
 
 def check_licence(n_vars: int, n_cons: int) -> None:
-    """Raise :class:`LicenceLimitError` if the installed CPLEX edition rejects a model of this size."""
-    if not _probe(n_vars, n_cons):
+    """Raise :class:`LicenceLimitError` if the installed CPLEX edition rejects a model of this size.
+
+    The probe is capped at :data:`PROBE_CAP` variables and constraints, enough to tell the
+    Community Edition from a full one, so checking a large model costs milliseconds.
+    """
+    if not _probe(min(n_vars, PROBE_CAP), min(n_cons, PROBE_CAP)):
         raise _limit_error(n_vars, n_cons, "")
 
 
@@ -145,7 +152,7 @@ def _limits_text(n_vars: int, n_cons: int) -> str:
 
 
 def _limit_error(n_vars: int, n_cons: int, detail: str) -> LicenceLimitError:
-    lim = _limits_text(n_vars, n_cons)
+    lim = _limits_text(min(n_vars, PROBE_CAP), min(n_cons, PROBE_CAP))
     msg = (
         f"the model has {n_vars} variables and {n_cons} constraints, but the installed CPLEX is the Community "
         f"Edition ({lim}; CPLEX error {CPXERR_RESTRICTED_VERSION}). Fixes: install a full CPLEX Optimization "

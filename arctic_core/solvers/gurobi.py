@@ -22,6 +22,9 @@ from arctic_core.solvers.base import SolveResult
 
 #: Gurobi's error number for "Model too large for size-limited license".
 SIZE_LIMIT_ERRNO = 10010
+#: Probe models never need more than this: the size-limited licences stop at 2,000 (linear) and
+#: 200 (quadratic) variables, so a licence that takes 2,001 variables and constraints is a full one.
+PROBE_CAP = 2001
 
 
 class GurobiSolver(Solver):
@@ -140,13 +143,17 @@ def licence_variable_limit(*, quadratic: bool, upto: int) -> int | None:
 
 
 def check_licence(n_vars: int, n_cons: int, *, quadratic: bool) -> None:
-    """Raise :class:`LicenceLimitError` if the installed Gurobi licence rejects a model of this size."""
-    if not _probe(n_vars, n_cons, quadratic=quadratic):
+    """Raise :class:`LicenceLimitError` if the installed Gurobi licence rejects a model of this size.
+
+    The probe is capped at :data:`PROBE_CAP` variables and constraints (enough to tell a
+    size-limited licence from a full one), so checking a large model costs milliseconds.
+    """
+    if not _probe(min(n_vars, PROBE_CAP), min(n_cons, PROBE_CAP), quadratic=quadratic):
         raise _limit_error(n_vars, n_cons, quadratic)
 
 
 def _limit_error(n_vars: int, n_cons: int, quadratic: bool) -> LicenceLimitError:
-    lim = licence_variable_limit(quadratic=quadratic, upto=max(n_vars, 2))
+    lim = licence_variable_limit(quadratic=quadratic, upto=max(min(n_vars, PROBE_CAP), 2))
     kind = "quadratic" if quadratic else "linear"
     lic = f"at most {lim} variables for a {kind} model" if lim is not None else "a smaller model"
     msg = (
