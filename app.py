@@ -14,13 +14,14 @@ from pathlib import Path
 
 import streamlit as st
 
-from ui import state, widgets
+from ui import cache, state, widgets
 
 ROOT = Path(__file__).resolve().parent
 log = logging.getLogger("arctic_dashboard")
 
 st.set_page_config(page_title="Arctic route planner", page_icon="🧊", layout="wide", initial_sidebar_state="expanded")
 state.init()
+cache.solver_warm_up()
 state.sync_query_params()
 
 pages = [

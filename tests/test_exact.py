@@ -129,6 +129,18 @@ def test_compiled_kernel_equals_scipy_search(seed: int, monkeypatch) -> None:
     monkeypatch.setattr(exact, "KERNEL_MIN_TURNS", 0)
     fast = solve_exact(P)
     monkeypatch.setattr(_astar_kernel, "available", lambda: False)
+    monkeypatch.setattr(_astar_kernel, "loaded", lambda: False)
     slow = solve_exact(P)
     assert fast.optimal and slow.optimal
     assert fast.objective_reported == pytest.approx(slow.objective_reported, rel=1e-12)
+
+
+def test_kernel_warm_up_makes_it_the_default(monkeypatch) -> None:
+    from arctic_core.solvers import _astar_kernel, exact
+
+    assert _astar_kernel.warm_up() and _astar_kernel.loaded()
+    P = make_problem(k=3, seed=1)
+    called = []
+    real = _astar_kernel.astar
+    monkeypatch.setattr(_astar_kernel, "astar", lambda *a: called.append(1) or real(*a))
+    assert P.n_turns < exact.KERNEL_MIN_TURNS and solve_exact(P).optimal and called

@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import hashlib
+import threading
 import json
 import logging
 import tempfile
@@ -124,3 +125,27 @@ def save_upload(data: bytes, name: str) -> Path:
         tmp.replace(target)
         log.info("saved upload %s (%d bytes) as %s", name, len(data), target)
     return target
+
+
+@st.cache_resource(show_spinner=False)
+def solver_warm_up() -> threading.Thread:
+    """Once per server process: load the exact solver's compiled kernel in the background.
+
+    Importing numba and loading the kernel takes 1-4 s; done here off the page's critical
+    path, every later exact solve (every slider move) takes the compiled search.
+    """
+    import time
+
+    from arctic_core.solvers import _astar_kernel
+
+    def run() -> None:
+        time.sleep(WARM_UP_DELAY_S)  # let the first page (its ice map) render before numba takes the GIL
+        _astar_kernel.warm_up()
+
+    t = threading.Thread(target=run, name="exact-kernel-warm-up", daemon=True)
+    t.start()
+    return t
+
+
+#: Seconds after server start before the solver kernel is loaded in the background.
+WARM_UP_DELAY_S = 10.0

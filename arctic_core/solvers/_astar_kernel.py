@@ -23,6 +23,24 @@ def available() -> bool:
     return _kernel() is not None
 
 
+def loaded() -> bool:
+    """True when this process has already compiled (or loaded) the kernel: it is then the faster path at any size."""
+    return _KERNEL is not None
+
+
+def warm_up() -> bool:
+    """Compile (or load from numba's on-disk cache) and run the kernel once on a tiny graph.
+
+    Long-running processes (the dashboard) call this in the background at start, so every
+    later exact solve takes the compiled path. Returns whether the kernel is available.
+    """
+    if _kernel() is None:
+        return False
+    one = np.zeros(1, dtype=np.int64)
+    astar(np.array([0, 0], dtype=np.int64), one[:0], np.zeros(0), np.ones(1), one, np.zeros(1), one, 0, 0, 1.0)
+    return True
+
+
 def _kernel() -> Any:
     global _KERNEL, _TRIED  # noqa: PLW0603 - one compiled function per process, never mutated after
     if _TRIED:

@@ -18,9 +18,10 @@ from arctic_core.solvers.base import SolveResult
 IntArray = npt.NDArray[np.int64]
 FloatArray = npt.NDArray[np.float64]
 
-#: Problems with at least this many turns use the compiled A* kernel (numba): it is ~2.5x faster at
-#: resolution 7, but importing numba and loading the kernel costs 2-4 s once per process, more than
-#: the whole SciPy search at resolution 5 (~20 ms).
+#: Problems with at least this many turns use the compiled A* kernel (numba): it is ~2x faster, but
+#: importing numba and loading the kernel costs 1-4 s once per process, more than the whole SciPy search
+#: at resolution 5 (~25 ms). Once a process has loaded the kernel (large problem, or
+#: ``_astar_kernel.warm_up()`` as the dashboard does at start) every problem takes the kernel.
 KERNEL_MIN_TURNS = 1_000_000
 #: Width (in cells) of the band around the guide route searched first for a tight cut-off.
 BAND_RINGS = 3
@@ -62,7 +63,7 @@ def solve_exact(problem: RoutingProblem, *, time_limit_s: float | None = None) -
     guide = _guide_path(P, nxt)
     upper = _walk_cost(P, guide)
 
-    if P.n_turns >= KERNEL_MIN_TURNS and _astar_kernel.available():
+    if _astar_kernel.loaded() or (P.n_turns >= KERNEL_MIN_TURNS and _astar_kernel.available()):
         walk_cost, arcs = _astar_compiled(P, h, upper)
     else:
         valid_turn = _valid_turns(P, h)
