@@ -12,10 +12,10 @@
 from __future__ import annotations
 
 import hashlib
-import threading
 import json
 import logging
 import tempfile
+import threading
 from pathlib import Path
 from typing import Any
 
