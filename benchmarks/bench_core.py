@@ -7,8 +7,9 @@ Every stage runs from the previous stage's cached result, the way the dashboard 
 CLI reuse them: sea cells come from the shipped asset or the on-disk cache (first run at
 a new resolution computes them once, shown as "sea cells (first)"), the graph is built
 from those cells, features are mapped from the embedded scenario, then costs and the
-exact solve. Peak MiB is the process's resident set size, sampled every 2 ms while the
-stage runs.
+exact solve (at res 5 both search paths: SciPy's Dijkstra, which a fresh CLI process
+uses, and the compiled numba kernel, which large problems and the dashboard use). Peak
+MiB is the process's resident set size, sampled every 2 ms while the stage runs.
 """
 
 from __future__ import annotations
@@ -94,9 +95,16 @@ def run(res: int, repeat: int, preset: str) -> list[tuple[str, int, int, float, 
 
     P, t, mib = timed(make, rep)
     rows.append(("costs -> problem", P.n_nodes, P.n_arcs, t, mib, rep))
+    from arctic_core.solvers import _astar_kernel
+
     solve_exact(P)  # warm the problem's cached matrices once, as a UI re-solve would
-    r, t, mib = timed(lambda: solve_exact(P), repeat if not big else 5)
-    rows.append((f"exact solve ({r.status})", P.n_nodes, P.n_turns, t, mib, repeat if not big else 5))
+    n = repeat if not big else 5
+    path = "compiled kernel" if _astar_kernel.loaded() or big else "SciPy"
+    r, t, mib = timed(lambda: solve_exact(P), n)
+    rows.append((f"exact solve, {path} ({r.status})", P.n_nodes, P.n_turns, t, mib, n))
+    if path == "SciPy" and _astar_kernel.warm_up():  # the dashboard's path once it has loaded the kernel
+        r, t, mib = timed(lambda: solve_exact(P), n)
+        rows.append((f"exact solve, compiled kernel ({r.status})", P.n_nodes, P.n_turns, t, mib, n))
     return rows
 
 
@@ -108,10 +116,10 @@ def main() -> None:
     ap.add_argument("--preset", default="nsr")
     args = ap.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
-    print(f"{'res':>3} {'stage':28} {'cells':>9} {'arcs/turns':>11} {'median s':>10} {'peak MiB':>9} {'runs':>4}")
+    print(f"{'res':>3} {'stage':40} {'cells':>9} {'arcs/turns':>11} {'median s':>10} {'peak MiB':>9} {'runs':>4}")
     for res in args.res:
         for stage, cells, arcs, t, mib, n in run(res, args.repeat, args.preset):
-            print(f"{res:>3} {stage:28} {cells:>9,} {arcs:>11,} {t:>10.4f} {mib:>9.0f} {n:>4}")
+            print(f"{res:>3} {stage:40} {cells:>9,} {arcs:>11,} {t:>10.4f} {mib:>9.0f} {n:>4}")
 
 
 if __name__ == "__main__":
