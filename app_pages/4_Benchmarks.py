@@ -13,6 +13,7 @@ if str(ROOT) not in sys.path:  # the suite lives in the source tree, beside app.
     sys.path.insert(0, str(ROOT))
 
 from benchmarks import common, figures, paper  # noqa: E402
+from benchmarks.routing_runs import ROUTE_COLS  # noqa: E402
 
 st.markdown("#### Benchmarks: the paper's experiments, rerun here")
 st.caption(
@@ -62,22 +63,7 @@ with tabs[2]:
         st.info("No routing results yet: run `python -m benchmarks routing --quick`.")
     else:
         meta_caption(res)
-        cols = (
-            "preset",
-            "solver",
-            "status",
-            "nodes",
-            "quadratic_terms",
-            "objective",
-            "gap_pct",
-            "selected_nodes",
-            "km",
-            "zigzag_pct",
-            "co2_kg",
-            "solve_s",
-            "total_s",
-            "error",
-        )
+        cols = (*ROUTE_COLS, "error")
         st.dataframe(frame(res["rows"], cols), width="stretch", hide_index=True)
         presets = list(res.get("routes", {}))
         if presets:

@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks import common, paper
+from benchmarks.routing_runs import BUDGET_COLS, ROUTE_COLS
 
 SYN_COLS = (
     "quadratic_terms",
@@ -20,33 +21,6 @@ SYN_COLS = (
     "solver_gap_pct",
     "runs",
     "hit_reference_runs",
-)
-ROUTE_COLS = (
-    "preset",
-    "solver",
-    "status",
-    "nodes",
-    "quadratic_terms",
-    "objective",
-    "gap_pct",
-    "selected_nodes",
-    "km",
-    "zigzag_pct",
-    "co2_kg",
-    "solve_s",
-    "total_s",
-)
-BUDGET_COLS = (
-    "solver",
-    "budget_s",
-    "seed",
-    "objective",
-    "gap_pct",
-    "selected_nodes",
-    "km",
-    "zigzag_pct",
-    "co2_kg",
-    "solve_s",
 )
 
 
