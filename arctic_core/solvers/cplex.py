@@ -103,36 +103,9 @@ class CplexSolver(Solver):
         )
 
 
-def _probe(n_vars: int, n_cons: int) -> bool:
-    """True if the CPLEX engine accepts a model of this size (dummy model, solved instantly)."""
-    from docplex.mp.model import Model
-    from docplex.mp.utils import DOcplexLimitsExceeded
-
-    with Model(log_output=False) as m:
-        x = m.binary_var_list(max(n_vars, 1))
-        m.minimize(m.sum(x))
-        for _ in range(n_cons):
-            m.add_constraint(x[0] <= 1)
-        try:
-            m.solve()
-        except DOcplexLimitsExceeded:
-            return False
-    return True
-
-
-def check_licence(n_vars: int, n_cons: int) -> None:
-    """Raise :class:`LicenceLimitError` if the installed CPLEX edition rejects a model of this size.
-
-    The probe is capped at :data:`PROBE_CAP` variables and constraints, enough to tell the
-    Community Edition from a full one, so checking a large model costs milliseconds.
-    """
-    if not _probe(min(n_vars, PROBE_CAP), min(n_cons, PROBE_CAP)):
-        raise _limit_error(n_vars, n_cons, "")
-
-
-@functools.lru_cache(maxsize=2)
+@functools.lru_cache(maxsize=8)
 def _limits_text(n_vars: int, n_cons: int) -> str:
-    """The edition's limits as CPLEX states them (read from its own error message)."""
+    """"" if the CPLEX engine accepts a dummy model of this size, else its limits as CPLEX states them."""
     from docplex.mp.model import Model
     from docplex.mp.utils import DOcplexLimitsExceeded
 
@@ -147,8 +120,23 @@ def _limits_text(n_vars: int, n_cons: int) -> str:
             txt = str(exc)
             if "(" in txt and ")" in txt:
                 return txt[txt.index("(") + 1 : txt.index(")")]
-            return txt
-    return "no limit hit"
+            return txt or "size-limited"
+    return ""
+
+
+def _probe(n_vars: int, n_cons: int) -> bool:
+    """True if the CPLEX engine accepts a model of this size (dummy model, solved instantly)."""
+    return not _limits_text(n_vars, n_cons)
+
+
+def check_licence(n_vars: int, n_cons: int) -> None:
+    """Raise :class:`LicenceLimitError` if the installed CPLEX edition rejects a model of this size.
+
+    The probe is capped at :data:`PROBE_CAP` variables and constraints, enough to tell the
+    Community Edition from a full one, so checking a large model costs milliseconds.
+    """
+    if not _probe(min(n_vars, PROBE_CAP), min(n_cons, PROBE_CAP)):
+        raise _limit_error(n_vars, n_cons, "")
 
 
 def _limit_error(n_vars: int, n_cons: int, detail: str) -> LicenceLimitError:
