@@ -152,7 +152,8 @@ def check_licence(backend: str, cqm: Any) -> str:
         from arctic_core.solvers import cplex
 
         cplex.check_licence(n_vars, n_cons)
-        return f"cplex accepts {n_vars} variables / {n_cons} constraints ({cplex._limits_text(1001, 1) or 'no limit hit'})"
+        limits = cplex._limits_text(1001, 1) or "no limit hit"
+        return f"cplex accepts {n_vars} variables / {n_cons} constraints ({limits})"
     return f"{backend}: no licence size limit"
 
 
