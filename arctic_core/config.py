@@ -153,6 +153,7 @@ class Weights:
     W_conc: float = 0.5
     W_snow: float = 0.25
     K_safety: float = 10.0
+    max_thick_m: float = 0.0
     W_drift: float = 0.0
     W_dist: float = 1.0
     W_side: float = 1.0

@@ -144,3 +144,42 @@ def test_kernel_warm_up_makes_it_the_default(monkeypatch) -> None:
     real = _astar_kernel.astar
     monkeypatch.setattr(_astar_kernel, "astar", lambda *a: called.append(1) or real(*a))
     assert P.n_turns < exact.KERNEL_MIN_TURNS and solve_exact(P).optimal and called
+
+
+def _iced_problem(thick_fn, limit: float, k: int = 4):
+    from arctic_core.costs import derive_thresholds
+    from arctic_core.graph import build_graph, graph_to_problem
+    from factories import disk_cells
+
+    G = build_graph(disk_cells(k=k))
+    thick = thick_fn(G)
+    vals = {"thickness_m": thick, "conc_frac": np.clip(thick, 0, 1)}
+    P = graph_to_problem(G, vals, start=int(np.argmin(G.lng)), goal=int(np.argmax(G.lng)),
+                         weights=Weights(max_thick_m=limit), thresholds=derive_thresholds(vals))
+    return G, thick, P
+
+
+def test_ice_limit_closes_arcs_and_keeps_turns_consistent() -> None:
+    rng = np.random.default_rng(0)
+    G, thick, P = _iced_problem(lambda G: rng.uniform(0, 1.0, G.n_nodes), 0.9, k=2)
+    assert P.meta["ice_limit"]["closed_arcs"] == int(np.sum(np.maximum(thick[G.arc_u], thick[G.arc_v]) > 0.9))
+    assert P.n_arcs < len(G.arc_u)
+    assert np.all(P.arc_v[P.turn_a] == P.arc_u[P.turn_b]) and np.all(P.arc_u[P.turn_a] != P.arc_v[P.turn_b])
+    r = solve_exact(P)
+    assert r.optimal
+    route = r.nodes
+    assert np.all(np.maximum(thick[route[:-1]], thick[route[1:]]) <= 0.9)
+    assert evaluate_route(P, route).objective == pytest.approx(brute_force(P)[0], rel=1e-9)
+
+
+def test_ice_wall_is_reported_as_ice_blocked() -> None:
+    def wall(G):
+        mid = float(np.median(G.lng))
+        return np.where(np.abs(G.lng - mid) < 0.5, 2.5, 0.1)
+
+    _, _, P = _iced_problem(wall, 1.0)
+    assert P.meta["ice_limit"]["connected_without_limit"]
+    with pytest.raises(NoRouteError, match="ice-blocked.*max_thick_m = 1 m"):
+        solve_exact(P)
+    _, _, open_water = _iced_problem(wall, 3.0)  # a limit above the wall leaves it passable
+    assert solve_exact(open_water).optimal

@@ -314,6 +314,13 @@ def _unreachable_reason(P: RoutingProblem) -> str:
     labels = components(P)
     ls, lg = labels[P.start], labels[P.goal]
     size = np.bincount(labels)
+    ice = P.meta.get("ice_limit") or {}
+    if ls != lg and ice.get("connected_without_limit"):
+        return (
+            f"the goal is ice-blocked: with the vessel limit max_thick_m = {ice['max_thick_m']:g} m, "
+            f"{ice['closed_arcs']} arcs through thicker ice are closed and every water path from the start to "
+            f"the goal crosses one; raise max_thick_m (0 = no limit) or pick another day or goal"
+        )
     if ls != lg:
         return (
             f"the goal cannot be reached from the start: they lie in separate water bodies of the grid "
