@@ -179,7 +179,7 @@ def test_ice_wall_is_reported_as_ice_blocked() -> None:
 
     _, _, P = _iced_problem(wall, 1.0)
     assert P.meta["ice_limit"]["connected_without_limit"]
-    with pytest.raises(NoRouteError, match="ice-blocked.*max_thick_m = 1 m"):
+    with pytest.raises(NoRouteError, match=r"ice-blocked.*max_thick_m = 1 m"):
         solve_exact(P)
     _, _, open_water = _iced_problem(wall, 3.0)  # a limit above the wall leaves it passable
     assert solve_exact(open_water).optimal
