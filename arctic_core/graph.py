@@ -84,9 +84,17 @@ def build_graph(cells: npt.ArrayLike) -> CellGraph:
     keep = (c[pos] == nb) & (pos != src)
     arc_u, arc_v = src[keep], pos[keep].astype(np.int64)
     order = np.lexsort((arc_v, arc_u))
-    arc_u, arc_v = arc_u[order], arc_v[order]
+    return graph_from_arcs(c, lat, lng, arc_u[order], arc_v[order])
+
+
+def graph_from_arcs(cells: CellArray, lat: FloatArray, lng: FloatArray, arc_u: IntArray, arc_v: IntArray) -> CellGraph:
+    """The CellGraph of known cells (sorted), centroids and arcs (sorted by (u, v)): turns, angles, geometry.
+
+    :func:`build_graph` finds the arcs with h3; a graph cached on disk comes back through here.
+    """
+    arc_u, arc_v = np.asarray(arc_u, dtype=np.int64), np.asarray(arc_v, dtype=np.int64)
     arc_km = geo.haversine_km(lat[arc_u], lng[arc_u], lat[arc_v], lng[arc_v])
-    turn_a, turn_b = _turn_pairs(len(c), arc_u, arc_v)
+    turn_a, turn_b = _turn_pairs(len(cells), arc_u, arc_v)
     # turning angle = departure bearing of b at its tail - arrival bearing of a at its head;
     # both are per-arc quantities, so the trigonometry runs once per arc, not once per turn
     la_u, lo_u, la_v, lo_v = lat[arc_u], lng[arc_u], lat[arc_v], lng[arc_v]
@@ -94,7 +102,7 @@ def build_graph(cells: npt.ArrayLike) -> CellGraph:
     depart = geo.initial_bearing_rad(la_u, lo_u, la_v, lo_v)
     tcos = np.cos(depart[turn_b] - arrive[turn_a])
     geometry = costs.arc_geometry(lat, lng, arc_u, arc_v)
-    return CellGraph(c, lat, lng, arc_u, arc_v, arc_km, turn_a, turn_b, tcos, geometry)
+    return CellGraph(cells, lat, lng, arc_u, arc_v, arc_km, turn_a, turn_b, tcos, geometry)
 
 
 def _turn_pairs(n: int, arc_u: IntArray, arc_v: IntArray) -> tuple[IntArray, IntArray]:

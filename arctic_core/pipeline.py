@@ -175,12 +175,41 @@ def load_aoi(preset: str | None, aoi_path: str | None, mtime: float | None = Non
     return aoi_mod.get_preset(preset or "nsr")
 
 
+#: Graphs of at least this many cells keep their arcs on disk (h3's per-cell neighbour calls take
+#: ~12 s at resolution 7; at resolution 5 building is faster than reading a file).
+GRAPH_CACHE_MIN_CELLS = 50_000
+GRAPH_CACHE_VERSION = 1
+
+
 @functools.lru_cache(maxsize=8)
 def sea_graph(aoi: aoi_mod.AOI, res: int) -> graph.CellGraph:
-    """Sea cells of an AOI as a CellGraph (cached per AOI and resolution)."""
-    from arctic_core import grid
+    """Sea cells of an AOI as a CellGraph (cached per AOI and resolution; large ones on disk too)."""
+    import hashlib
 
-    return graph.build_graph(grid.sea_cells(aoi, res))
+    from arctic_core import grid, land
+
+    cells = grid.sea_cells(aoi, res)
+    if len(cells) < GRAPH_CACHE_MIN_CELLS:
+        return graph.build_graph(cells)
+    digest = hashlib.sha256(cells.tobytes() + str(GRAPH_CACHE_VERSION).encode()).hexdigest()[:20]
+    path = land.cache_dir() / "graphs" / f"{digest}.npz"
+    if path.is_file():
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                if np.array_equal(z["cells"], cells):
+                    return graph.graph_from_arcs(cells, z["lat"], z["lng"], z["arc_u"], z["arc_v"])
+        except (OSError, ValueError, KeyError):
+            log.warning("ignoring unreadable graph cache %s", path)
+    G = graph.build_graph(cells)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez(tmp, cells=G.cells, lat=G.lat, lng=G.lng, arc_u=G.arc_u.astype(np.int32),
+                 arc_v=G.arc_v.astype(np.int32))
+        tmp.replace(path)
+    except OSError as exc:  # a read-only cache only costs time
+        log.warning("could not cache the graph in %s: %s", path, exc)
+    return G
 
 
 @functools.lru_cache(maxsize=8)

@@ -81,6 +81,15 @@ def run(res: int, repeat: int, preset: str) -> list[tuple[str, int, int, float, 
     rows.append(("sea cells (cached)", len(cells), 0, t, mib, rep))
     G, t, mib = timed(lambda: graph.build_graph(cells), rep)
     rows.append(("graph (arcs+turns)", G.n_nodes, len(G.arc_u), t, mib, rep))
+    if len(cells) >= pipeline.GRAPH_CACHE_MIN_CELLS:  # what a later process pays: arcs from the disk cache
+
+        def from_disk() -> Any:
+            pipeline.sea_graph.cache_clear()
+            return pipeline.sea_graph(aoi, res)
+
+        from_disk()  # writes the cache on the first run
+        G, t, mib = timed(from_disk, rep)
+        rows.append(("graph (arcs from disk cache)", G.n_nodes, len(G.arc_u), t, mib, rep))
     ice = pipeline.ice_data(None, None, None, pipeline.aoi_bbox(aoi))
     F, t, mib = timed(lambda: features.map_features(ice, G.cells), rep)
     rows.append(("features F[cell,var,day]", G.n_nodes, len(G.arc_u), t, mib, rep))

@@ -160,3 +160,20 @@ def test_features_disk_cache_roundtrip(tmp_path, monkeypatch) -> None:
     assert again.dates == first.dates and again.missing == first.missing and again.variables == first.variables
     assert features.load_features(next((land.cache_dir() / "features").glob("*.npz")), first.cells[:-1]) is None
     pipeline.cell_features.cache_clear()
+
+
+def test_large_graph_disk_cache(tmp_path, monkeypatch) -> None:
+    """Graphs above the size threshold come back from disk identical to a fresh build."""
+    from arctic_core import graph as graph_mod
+
+    monkeypatch.setenv("ARCTIC_ROUTE_CACHE", str(tmp_path))
+    monkeypatch.setattr(pipeline, "GRAPH_CACHE_MIN_CELLS", 0)
+    aoi = pipeline.load_aoi("small", None, None)
+    pipeline.sea_graph.cache_clear()
+    fresh = pipeline.sea_graph(aoi, 5)
+    pipeline.sea_graph.cache_clear()
+    monkeypatch.setattr(graph_mod, "build_graph", lambda *a: pytest.fail("rebuilt a cached graph"))
+    again = pipeline.sea_graph(aoi, 5)
+    for name in ("cells", "lat", "lng", "arc_u", "arc_v", "arc_km", "turn_a", "turn_b", "turn_cos"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(fresh, name))
+    pipeline.sea_graph.cache_clear()
