@@ -7,21 +7,9 @@ from typing import Any
 
 from benchmarks import common, paper
 from benchmarks.routing_runs import BUDGET_COLS, ROUTE_COLS
+from benchmarks.synthetic_runs import SUMMARY_COLS
 
-SYN_COLS = (
-    "quadratic_terms",
-    "binaries",
-    "backend",
-    "status",
-    "best_objective",
-    "gap_to_reference_pct",
-    "time_to_best_s",
-    "time_to_optimal_s",
-    "total_s",
-    "solver_gap_pct",
-    "runs",
-    "hit_reference_runs",
-)
+SYN_COLS = SUMMARY_COLS
 
 
 def _meta_line(res: dict[str, Any]) -> str:

@@ -175,6 +175,14 @@ SUMMARY_COLS = (
 )
 
 
+def _settings(base: dict[str, Any], backends: Sequence[str], threads: int, **overrides: Any) -> dict[str, Any]:
+    """A preset's settings with the caller's non-None overrides, threads and back ends."""
+    cfg = dict(base)
+    cfg.update({k: v for k, v in overrides.items() if v is not None})
+    cfg["threads"], cfg["backends"] = threads, list(backends)
+    return cfg
+
+
 def convergence(
     *,
     quick: bool,
@@ -189,21 +197,8 @@ def convergence(
 ) -> dict[str, Any]:
     """Experiment 1: the paper's three sizes to proven optimality (within the budget); Table solver_perf."""
     machine0 = common.machine()  # load when the run starts (the machine is shared)
-    cfg = dict(CONVERGENCE["quick" if quick else "full"])
-    cfg.update(
-        {
-            k: v
-            for k, v in {
-                "sizes": sizes,
-                "time_limit_s": time_limit_s,
-                "cqm_time_s": cqm_time_s,
-                "cqm_repeats": cqm_repeats,
-                "seed": seed,
-            }.items()
-            if v is not None
-        }
-    )
-    cfg["threads"], cfg["backends"] = threads, list(backends)
+    cfg = _settings(CONVERGENCE["quick" if quick else "full"], backends, threads, sizes=sizes,
+                    time_limit_s=time_limit_s, cqm_time_s=cqm_time_s, cqm_repeats=cqm_repeats, seed=seed)
     rows, traj, infos = [], [], []
     for q in cfg["sizes"]:
         r, t, info = run_instance(
@@ -267,21 +262,8 @@ def scalability(
 ) -> dict[str, Any]:
     """Experiment 2: a sweep of quadratic terms under a fixed budget; Fig. scalability_trend."""
     machine0 = common.machine()  # load when the run starts (the machine is shared)
-    cfg = dict(SCALABILITY["quick" if quick else "full"])
-    cfg.update(
-        {
-            k: v
-            for k, v in {
-                "sizes": sizes,
-                "time_limit_s": time_limit_s,
-                "cqm_time_s": cqm_time_s,
-                "cqm_repeats": cqm_repeats,
-                "seed": seed,
-            }.items()
-            if v is not None
-        }
-    )
-    cfg["threads"], cfg["backends"] = threads, list(backends)
+    cfg = _settings(SCALABILITY["quick" if quick else "full"], backends, threads, sizes=sizes,
+                    time_limit_s=time_limit_s, cqm_time_s=cqm_time_s, cqm_repeats=cqm_repeats, seed=seed)
     rows, infos = [], []
     for q in cfg["sizes"]:
         r, _, info = run_instance(
