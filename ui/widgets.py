@@ -327,32 +327,17 @@ def ice_map(G: Any, F: Any, aoi: Any, *, routes: list[dict[str, Any]], selectabl
     preset, aoi_path = state.get(state.PRESET), state.get(state.AOI_PATH)
     res, data_path, var_map = int(state.get(state.RES)), state.get(state.DATA_PATH), state.get(state.VAR_MAP)
     layer = state.get(state.LAYER)
+
+    def hexes(name: str) -> Any:
+        return cache.hex_layer(preset, aoi_path, cache.mtime(aoi_path), res, data_path, cache.mtime(data_path),
+                               var_map, day_index(F), name)
+
     try:
-        js, vmin, vmax, _ = cache.hex_layer(
-            preset,
-            aoi_path,
-            cache.mtime(aoi_path),
-            res,
-            data_path,
-            cache.mtime(data_path),
-            var_map,
-            day_index(F),
-            layer,
-        )
+        js, vmin, vmax, _ = hexes(layer)
     except ArcticCoreError as exc:
         st.warning(f"{exc}; showing ice thickness instead.")
         layer = "thickness"
-        js, vmin, vmax, _ = cache.hex_layer(
-            preset,
-            aoi_path,
-            cache.mtime(aoi_path),
-            res,
-            data_path,
-            cache.mtime(data_path),
-            var_map,
-            day_index(F),
-            layer,
-        )
+        js, vmin, vmax, _ = hexes(layer)
     start, goal = endpoints(aoi)
     markers = [
         {"position": [p[1], p[0]], "color": list(c), "name": n}

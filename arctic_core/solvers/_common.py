@@ -24,10 +24,16 @@ class Solver:
     label: ClassVar[str] = ""
     extra: ClassVar[str] = ""  # what to install / configure to enable it
     needs_model: ClassVar[bool] = True  # the shared wrapper builds the CQM first
+    modules: ClassVar[tuple[str, ...]] = ()  # Python modules the back end imports
 
     def unavailable_reason(self) -> str:
-        """Empty when the back end can run here, else why not (and what to do)."""
-        return ""
+        """Empty when the back end can run here, else why not (and what to do).
+
+        The default checks that :attr:`modules` import; back ends with more conditions
+        (a licence, a token) extend it.
+        """
+        missing = module_missing(*self.modules) if self.modules else ""
+        return missing + "; " + self.extra if missing else ""
 
     def is_available(self) -> bool:
         """True when the back end can run here; never raises."""

@@ -13,7 +13,6 @@ from arctic_core.solvers._common import (
     FlatCQM,
     Solver,
     flatten_cqm,
-    module_missing,
     relative_gap,
     require_model,
     result_from_sample,
@@ -37,10 +36,7 @@ class CplexSolver(Solver):
         "a full CPLEX Optimization Studio lifts it)"
     )
 
-    def unavailable_reason(self) -> str:
-        """'' if docplex and the cplex engine import."""
-        missing = module_missing("docplex", "cplex")
-        return missing + "; " + self.extra if missing else ""
+    modules: ClassVar[tuple[str, ...]] = ("docplex", "cplex")
 
     def solve(
         self,
@@ -105,7 +101,7 @@ class CplexSolver(Solver):
 
 @functools.lru_cache(maxsize=8)
 def _limits_text(n_vars: int, n_cons: int) -> str:
-    """"" if the CPLEX engine accepts a dummy model of this size, else its limits as CPLEX states them."""
+    """ "" if the CPLEX engine accepts a dummy model of this size, else its limits as CPLEX states them."""
     from docplex.mp.model import Model
     from docplex.mp.utils import DOcplexLimitsExceeded
 

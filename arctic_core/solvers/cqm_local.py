@@ -64,7 +64,7 @@ from arctic_core.model import RoutingModel, build_cqm
 from arctic_core.problem import RoutingProblem
 from arctic_core.recovery import recover_route
 from arctic_core.solvers import _hierarchy as hier
-from arctic_core.solvers._common import Solver, module_missing
+from arctic_core.solvers._common import Solver
 from arctic_core.solvers.base import SolveResult
 
 IntArray = npt.NDArray[np.int64]
@@ -81,10 +81,7 @@ class CQMLocalSolver(Solver):
     label: ClassVar[str] = "D-Wave CQM offline (dwave-samplers, decomposed)"
     extra: ClassVar[str] = "pip install dimod dwave-samplers"
 
-    def unavailable_reason(self) -> str:
-        """'' if dimod and dwave-samplers import."""
-        missing = module_missing("dimod", "dwave.samplers")
-        return missing + "; " + self.extra if missing else ""
+    modules: ClassVar[tuple[str, ...]] = ("dimod", "dwave.samplers")
 
     def solve(
         self,

@@ -12,7 +12,6 @@ from arctic_core.solvers._common import (
     FlatCQM,
     Solver,
     flatten_cqm,
-    module_missing,
     relative_gap,
     require_model,
     result_from_sample,
@@ -27,10 +26,7 @@ class ScipSolver(Solver):
     label: ClassVar[str] = "SCIP (MIQP, open source)"
     extra: ClassVar[str] = "pip install pyscipopt"
 
-    def unavailable_reason(self) -> str:
-        """'' if pyscipopt imports."""
-        missing = module_missing("pyscipopt")
-        return missing + "; " + self.extra if missing else ""
+    modules: ClassVar[tuple[str, ...]] = ("pyscipopt",)
 
     def solve(
         self,
@@ -58,8 +54,7 @@ class ScipSolver(Solver):
             raise InfeasibleModelError(msg)
         if m.getNSols() == 0:
             msg = (
-                f"SCIP found no feasible solution within {time_limit_s:g} s (status {st}); "
-                "try increasing time_limit_s"
+                f"SCIP found no feasible solution within {time_limit_s:g} s (status {st}); try increasing time_limit_s"
             )
             raise InfeasibleModelError(msg)
         best = m.getBestSol()
