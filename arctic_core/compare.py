@@ -11,9 +11,9 @@ from pathlib import Path
 from typing import Any
 
 from arctic_core.errors import ArcticCoreError
-from arctic_core.metrics import evaluate_route
-from arctic_core.model import NO_PRUNING, Pruning, build_cqm
-from arctic_core.problem import RoutingProblem
+from arctic_core.routing.metrics import evaluate_route
+from arctic_core.routing.model import NO_PRUNING, Pruning, build_cqm
+from arctic_core.routing.problem import RoutingProblem
 from arctic_core.solvers.exact import solve_exact
 
 log = logging.getLogger(__name__)

@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
+from arctic_core._types import FloatArray
 from arctic_core.config import EARTH_RADIUS_KM
-
-FloatArray = npt.NDArray[np.float64]
 
 
 def wrap_lng(lng: npt.ArrayLike) -> FloatArray:

@@ -12,12 +12,15 @@ from typing import Any
 
 import numpy as np
 
-from arctic_core import aoi as aoi_mod
-from arctic_core import costs, geo, graph
+from arctic_core import geo
+from arctic_core._paths import cache_dir
 from arctic_core.config import Weights
 from arctic_core.errors import InvalidInputError
-from arctic_core.metrics import RouteMetrics, evaluate_route
-from arctic_core.problem import RoutingProblem
+from arctic_core.grid import aoi as aoi_mod
+from arctic_core.grid import graph
+from arctic_core.routing import assemble, costs
+from arctic_core.routing.metrics import RouteMetrics, evaluate_route
+from arctic_core.routing.problem import RoutingProblem
 from arctic_core.solvers.base import SolveResult
 
 log = logging.getLogger(__name__)
@@ -186,13 +189,13 @@ def sea_graph(aoi: aoi_mod.AOI, res: int) -> graph.CellGraph:
     """Sea cells of an AOI as a CellGraph (cached per AOI and resolution; large ones on disk too)."""
     import hashlib
 
-    from arctic_core import grid, land
+    from arctic_core.grid import cells as grid
 
     cells = grid.sea_cells(aoi, res)
     if len(cells) < GRAPH_CACHE_MIN_CELLS:
         return graph.build_graph(cells)
     digest = hashlib.sha256(cells.tobytes() + str(GRAPH_CACHE_VERSION).encode()).hexdigest()[:20]
-    path = land.cache_dir() / "graphs" / f"{digest}.npz"
+    path = cache_dir() / "graphs" / f"{digest}.npz"
     if path.is_file():
         try:
             with np.load(path, allow_pickle=False) as z:
@@ -215,7 +218,8 @@ def sea_graph(aoi: aoi_mod.AOI, res: int) -> graph.CellGraph:
 @functools.lru_cache(maxsize=8)
 def ice_data(data_path: str | None, var_map: str | None, mtime: float | None, bbox: tuple[float, ...] | None) -> Any:
     """Opened, normalised ice data (the embedded default scenario when ``data_path`` is None)."""
-    from arctic_core import icedata, synth
+    from arctic_core.data import icedata
+    from arctic_core.data import scenario as synth
 
     del mtime
     path = Path(data_path) if data_path else synth.write_default_scenario()
@@ -227,14 +231,15 @@ def cell_features(aoi: aoi_mod.AOI, res: int, data_path: str | None, var_map: st
     """F[cell, variable, day] of the AOI's sea cells (kept on disk too, keyed by AOI, res and data file)."""
     import hashlib
 
-    from arctic_core import features, land, synth
+    from arctic_core.data import features
+    from arctic_core.data import scenario as synth
 
     G = sea_graph(aoi, res)
     path = Path(data_path) if data_path else synth.write_default_scenario()
     st = path.stat()
     key = "|".join(map(str, (aoi.key, res, path.resolve(), st.st_mtime_ns, st.st_size, var_map,
                              features.FEATURES_CACHE_VERSION)))
-    cached = land.cache_dir() / "features" / f"{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
+    cached = cache_dir() / "features" / f"{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
     found = features.load_features(cached, G.cells)
     if found is not None:
         return found
@@ -315,7 +320,7 @@ def build_problem(request: RouteRequest) -> BuiltProblem:
     w = request.weights
     th = costs.derive_thresholds(values, percentile=w.warn_percentile, conc_direction=w.conc_direction,
                                  missing=frozenset(F.missing))
-    P = graph.graph_to_problem(G, values, start=s.node, goal=g.node, weights=w, thresholds=th,
+    P = assemble.graph_to_problem(G, values, start=s.node, goal=g.node, weights=w, thresholds=th,
                                meta={"aoi": aoi.name, "date": str(F.dates[day]) if len(F.dates) else None})
     timings["costs"] = time.perf_counter() - t
     return BuiltProblem(request, aoi, G, F, day, th, P, s, g, tuple(F.warnings), time.perf_counter() - t0, timings)

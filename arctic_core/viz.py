@@ -16,10 +16,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from arctic_core import export, geo
+from arctic_core import geo
+from arctic_core._types import FloatArray
 from arctic_core.errors import InvalidInputError
-
-FloatArray = npt.NDArray[np.float64]
+from arctic_core.io import export
 
 #: deck.gl layer ids (picking and selection state need stable ids).
 HEX_LAYER_ID = "ice-cells"
@@ -170,7 +170,7 @@ def hex_records(
     every rerun).
 
     ``values`` maps canonical variable names to per-cell arrays (one day of
-    :class:`~arctic_core.features.CellFeatures`). Variables in ``missing`` show as "n/a".
+    :class:`~arctic_core.data.features.CellFeatures`). Variables in ``missing`` show as "n/a".
 
     Raises
     ------

@@ -1,7 +1,5 @@
-"""The paper's four experiments as one benchmark suite (``python -m benchmarks ...`` or ``arctic-route bench ...``).
+"""Speed and memory benchmarks (``bench_*.py``); ``python -m benchmarks`` runs the paper's experiments.
 
-Modules: ``common`` (metadata, result files, progress, text tables), ``paper`` (the
-paper's published tables), ``convergence`` / ``scalability`` / ``routing`` / ``budget``
-(experiments 1-4), ``figures`` (plotly builders shared with the dashboard page),
-``cli`` (the argparse commands). ``bench_core.py`` is the separate core-speed script.
+The experiment suite itself ships in the package (``arctic_core.experiments``); its results
+land in ``benchmarks/results/`` of a checkout by default.
 """

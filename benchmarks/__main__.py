@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import sys
 
-from benchmarks.cli import main
+from arctic_core.experiments.cli import main
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -67,8 +67,12 @@ def timed(fn: Callable[[], Any], repeat: int) -> tuple[Any, float, float]:
 
 def run(res: int, repeat: int, preset: str) -> list[tuple[str, int, int, float, float, int]]:
     """Benchmark rows for one resolution."""
-    from arctic_core import features, graph, grid, pipeline
-    from arctic_core.costs import derive_thresholds
+    from arctic_core import pipeline
+    from arctic_core.data import features
+    from arctic_core.grid import cells as grid
+    from arctic_core.grid import graph
+    from arctic_core.routing import assemble
+    from arctic_core.routing.costs import derive_thresholds
     from arctic_core.solvers.exact import solve_exact
 
     big = res >= 7
@@ -100,7 +104,7 @@ def run(res: int, repeat: int, preset: str) -> list[tuple[str, int, int, float, 
 
     def make() -> Any:
         th = derive_thresholds(vals, percentile=w.warn_percentile, missing=frozenset(F.missing))
-        return graph.graph_to_problem(G, vals, start=s, goal=g, weights=w, thresholds=th)
+        return assemble.graph_to_problem(G, vals, start=s, goal=g, weights=w, thresholds=th)
 
     P, t, mib = timed(make, rep)
     rows.append(("costs -> problem", P.n_nodes, P.n_arcs, t, mib, rep))

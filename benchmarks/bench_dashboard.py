@@ -2,7 +2,7 @@
 
 Usage::
 
-    .venv/bin/python benchmarks/bench_dashboard.py [--runs 3] [--presets small,nsr] [--no-browser]
+    .venv/bin/python -m benchmarks.bench_dashboard [--runs 3] [--presets small,nsr] [--no-browser]
 
 Time to first map: a fresh ``streamlit run app.py`` process per run (the browser is
 already open, as a planner's would be); the clock starts at the spawn and stops when
@@ -23,15 +23,15 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
 log = logging.getLogger("bench_dashboard")
 
 
 def time_to_first_map(runs: int) -> list[dict[str, float]]:
     """Per run: seconds from spawn to health, to page shell, to ice map drawn."""
-    from browser_support import CHROMIUM, launch_chromium, running_app, wait_healthy, wait_map_drawn
     from playwright.sync_api import sync_playwright
+
+    from tests.browser_support import CHROMIUM, launch_chromium, running_app, wait_healthy, wait_map_drawn
 
     if not CHROMIUM.exists():
         log.error("no %s: install Debian's chromium (apt-get install chromium)", CHROMIUM)

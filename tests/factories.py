@@ -6,9 +6,10 @@ import h3
 import numpy as np
 
 from arctic_core.config import Weights
-from arctic_core.costs import derive_thresholds
-from arctic_core.graph import build_graph, graph_to_problem
-from arctic_core.problem import RoutingProblem
+from arctic_core.grid.graph import build_graph
+from arctic_core.routing.assemble import graph_to_problem
+from arctic_core.routing.costs import derive_thresholds
+from arctic_core.routing.problem import RoutingProblem
 
 
 def disk_cells(lat: float = 72.0, lng: float = 150.0, k: int = 3, res: int = 5) -> np.ndarray:

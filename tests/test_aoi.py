@@ -10,8 +10,8 @@ import shapely
 from hypothesis import given
 from hypothesis import strategies as st
 
-from arctic_core import aoi as A
 from arctic_core.errors import InvalidInputError
+from arctic_core.grid import aoi as A
 
 
 def square(lng0: float, lat0: float, lng1: float, lat1: float) -> list[list[float]]:

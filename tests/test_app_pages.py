@@ -80,7 +80,7 @@ def test_compare_page_with_runs() -> None:
     _button(at, "Run and keep").click().run()
     at.selectbox(key="solve.solver").set_value("exact")
     _button(at, "Run and keep").click().run()
-    at.switch_page("app_pages/2_Compare.py").run()
+    at.switch_page("pages/2_Compare.py").run()
     assert not at.exception
     assert not at.error
     assert len(at.dataframe) >= 1
@@ -89,14 +89,14 @@ def test_compare_page_with_runs() -> None:
 
 def test_compare_page_empty() -> None:
     at = _app()
-    at.switch_page("app_pages/2_Compare.py").run()
+    at.switch_page("pages/2_Compare.py").run()
     assert not at.exception
     assert any("No runs yet" in i.value for i in at.info)
 
 
 def test_data_page_loads_and_rejects_a_bad_upload_path(tmp_path: Path) -> None:
     at = _app()
-    at.switch_page("app_pages/3_Data.py").run()
+    at.switch_page("pages/3_Data.py").run()
     assert not at.exception
     assert any("Warning thresholds" in md.value for md in at.markdown)
     bad = tmp_path / "bad.nc"
@@ -110,11 +110,11 @@ def test_data_page_loads_and_rejects_a_bad_upload_path(tmp_path: Path) -> None:
 
 
 def test_data_page_uses_a_valid_file(tmp_path: Path) -> None:
-    from arctic_core import synth
+    from arctic_core.data import scenario as synth
 
     path = synth.write_default_scenario(tmp_path / "ice.nc", days=2)
     at = _app()
-    at.switch_page("app_pages/3_Data.py").run()
+    at.switch_page("pages/3_Data.py").run()
     at.radio(key="data.source").set_value("File path").run()
     at.text_input(key="data.path_input").set_value(str(path)).run()
     _button(at, "Load the file").click().run()

@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from arctic_core.experiments import common, routing_runs, synthetic_runs
 
-from benchmarks import common, routing_runs, synthetic_runs  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 META_KEYS = {"experiment", "mode", "date_utc", "seeds", "settings", "machine", "versions", "git"}
 
@@ -68,7 +66,7 @@ def test_routing_and_budget_tiny(tmp_path):
 
 
 def test_cli_entry_points(tmp_path, capsys):
-    from benchmarks.cli import main
+    from arctic_core.experiments.cli import main
 
     assert (
         main(
@@ -98,7 +96,7 @@ def test_cli_entry_points(tmp_path, capsys):
 def test_benchmarks_page_loads(tmp_path, monkeypatch):
     from streamlit.testing.v1 import AppTest
 
-    at = AppTest.from_file(str(ROOT / "app_pages" / "4_Benchmarks.py"), default_timeout=60)
+    at = AppTest.from_file(str(ROOT / "pages" / "4_Benchmarks.py"), default_timeout=60)
     at.run()
     assert not at.exception
 

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from arctic_core.cli import main
-from arctic_core.problem import RoutingProblem
+from arctic_core.cli.main import main
+from arctic_core.routing.problem import RoutingProblem
 from arctic_core.solvers.exact import solve_exact
 
 ROUTE_KEYS = {"solver", "resolution", "optimal", "objective", "km", "zigzag_sum", "zigzag_pct", "co2_kg",
@@ -20,7 +20,7 @@ ROUTE_KEYS = {"solver", "resolution", "optimal", "objective", "km", "zigzag_sum"
 
 def _script() -> list[str]:
     exe = Path(sys.executable).with_name("arctic-route")
-    return [str(exe)] if exe.exists() else [sys.executable, "-m", "arctic_core.cli"]
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "arctic_core.cli.main"]
 
 
 def test_console_script_route_json(tmp_path: Path) -> None:
@@ -116,7 +116,7 @@ def test_bad_geojson_aoi(tmp_path: Path, capsys) -> None:
 
 
 def test_missing_thickness_file(tmp_path: Path, capsys) -> None:
-    from arctic_core.synth import make_ice_dataset
+    from arctic_core.data.scenario import make_ice_dataset
 
     ds = make_ice_dataset(1, (20, 40), "open_water").drop_vars("sithick")
     f = tmp_path / "nothick.nc"

@@ -12,7 +12,8 @@ from typing import Any
 import copernicusmarine
 import pytest
 
-from arctic_core import cli_data, cmems
+from arctic_core.cli import data as cli_data
+from arctic_core.data import cmems
 from arctic_core.errors import DataError, InvalidInputError
 
 ENV = ("COPERNICUSMARINE_SERVICE_USERNAME", "COPERNICUSMARINE_SERVICE_PASSWORD", "COPERNICUS_MARINE_SERVICE_USERNAME",

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from arctic_core import costs
 from arctic_core.config import ConcDirection, Weights
+from arctic_core.routing import costs
 
 
 def test_thresholds_percentile_of_ice_covered() -> None:

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from arctic_core import solvers as reg
-from arctic_core.corridor import restrict_problem, ring_mask
 from arctic_core.errors import InvalidInputError
-from arctic_core.metrics import evaluate_route
-from arctic_core.recovery import recover_route
+from arctic_core.routing.corridor import restrict_problem, ring_mask
+from arctic_core.routing.metrics import evaluate_route
+from arctic_core.routing.recovery import recover_route
 from arctic_core.solvers import _hierarchy as hier
 from arctic_core.solvers import cqm_local
 from arctic_core.solvers.exact import solve_exact
@@ -115,7 +115,7 @@ def test_bad_options_are_clear_errors():
 
 
 def test_route_rows_check_agrees_with_the_full_check():
-    from arctic_core.model import build_cqm
+    from arctic_core.routing.model import build_cqm
 
     P = make_problem(4, seed=1)
     M = build_cqm(P)

@@ -8,8 +8,8 @@ import pytest
 
 from arctic_core.config import Weights
 from arctic_core.errors import NoRouteError
-from arctic_core.metrics import evaluate_route
-from arctic_core.problem import RoutingProblem
+from arctic_core.routing.metrics import evaluate_route
+from arctic_core.routing.problem import RoutingProblem
 from arctic_core.solvers.exact import _cut_loops, solve_exact
 from factories import make_problem
 
@@ -72,12 +72,13 @@ def test_window_exact_against_brute_force() -> None:
 def test_unreachable_goal_explains_why() -> None:
     P = make_problem(k=2)
     far = make_problem(k=1, lat=60.0, lng=10.0)
-    from arctic_core.graph import build_graph, graph_to_problem
+    from arctic_core.grid.graph import build_graph
+    from arctic_core.routing.assemble import graph_to_problem
 
     cells = np.concatenate([P.cells, far.cells])
     G = build_graph(cells)
     vals = {"thickness_m": np.zeros(G.n_nodes), "conc_frac": np.zeros(G.n_nodes)}
-    from arctic_core.costs import derive_thresholds
+    from arctic_core.routing.costs import derive_thresholds
 
     Q = graph_to_problem(G, vals, start=0, goal=int(G.index_of(far.cells[0])[0]), weights=Weights(),
                          thresholds=derive_thresholds(vals))
@@ -147,8 +148,9 @@ def test_kernel_warm_up_makes_it_the_default(monkeypatch) -> None:
 
 
 def _iced_problem(thick_fn, limit: float, k: int = 4):
-    from arctic_core.costs import derive_thresholds
-    from arctic_core.graph import build_graph, graph_to_problem
+    from arctic_core.grid.graph import build_graph
+    from arctic_core.routing.assemble import graph_to_problem
+    from arctic_core.routing.costs import derive_thresholds
     from factories import disk_cells
 
     G = build_graph(disk_cells(k=k))

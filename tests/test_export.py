@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from arctic_core.export import (
+from arctic_core.io.export import (
     cell_polygon,
     cells_to_geojson,
     cells_to_parquet,

@@ -13,10 +13,10 @@ import xarray as xr
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from arctic_core.data.features import CellFeatures, _lng_window, map_features
+from arctic_core.data.icedata import CANONICAL, IceData, open_ice_dataset
+from arctic_core.data.scenario import make_ice_dataset, write_default_scenario
 from arctic_core.errors import InvalidInputError
-from arctic_core.features import CellFeatures, _lng_window, map_features
-from arctic_core.icedata import CANONICAL, IceData, open_ice_dataset
-from arctic_core.synth import make_ice_dataset, write_default_scenario
 
 SEAICE = Path("/work/shared/data/seaice")
 requires_real = pytest.mark.skipif(not SEAICE.is_dir(), reason="/work/shared/data/seaice (real sample files) absent")

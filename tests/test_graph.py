@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from arctic_core.errors import InvalidInputError
-from arctic_core.graph import build_graph, components
+from arctic_core.grid.graph import build_graph, components
 from factories import disk_cells, make_problem
 
 
@@ -58,7 +58,7 @@ def test_problem_json_roundtrip(tmp_path) -> None:
     path = P.write_json(tmp_path / "p.json")
     import json
 
-    from arctic_core.problem import RoutingProblem
+    from arctic_core.routing.problem import RoutingProblem
 
     d = json.loads(path.read_text())
     assert set(d) >= {"nodes", "arcs", "turns", "start", "goal", "L_min", "L_max", "W_len"}

@@ -10,9 +10,11 @@ import shapely
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
-from arctic_core import geo, grid, land
-from arctic_core.aoi import AOI, PRESETS, aoi_from_geojson, get_preset
+from arctic_core import geo
 from arctic_core.errors import InvalidInputError
+from arctic_core.grid import cells as grid
+from arctic_core.grid import land
+from arctic_core.grid.aoi import AOI, PRESETS, aoi_from_geojson, get_preset
 
 #: Paper-like sizes: (res-5 sea cells, tolerance), route km (+-10%).
 SIZES = {"small": (2000, 0.10), "medium": (5000, 0.10), "large": (8000, 0.10), "nsr": (13_300, 0.10)}
@@ -105,7 +107,7 @@ def test_aoi_cells_center_containment_across_the_seam():
                                                                 [175, 70]]]})
     cells = grid.aoi_cells(aoi, 5)
     lat, lng = grid.cell_centroids(cells)
-    from arctic_core.aoi import contains
+    from arctic_core.grid.aoi import contains
 
     assert contains(aoi, lat, lng).all()
     whole = grid.aoi_cells(AOI("w", shapely.box(170, 69, 190, 73)), 5)

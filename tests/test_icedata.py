@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from arctic_core import cli_data
+from arctic_core.cli import data as cli_data
+from arctic_core.data.icedata import CANONICAL, PLACEHOLDER_DATE, inspect_ice_file, open_ice_dataset, parse_var_map
+from arctic_core.data.scenario import make_ice_dataset
 from arctic_core.errors import DataError, InvalidInputError
-from arctic_core.icedata import CANONICAL, PLACEHOLDER_DATE, inspect_ice_file, open_ice_dataset, parse_var_map
-from arctic_core.synth import make_ice_dataset
 
 SEAICE = Path("/work/shared/data/seaice")
 NSIDC = SEAICE / "nsidc_g10010_sic_mean_1981_2020_0p25deg.nc"

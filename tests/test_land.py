@@ -12,9 +12,11 @@ import numpy as np
 import pytest
 import shapely
 
-from arctic_core import grid, land
-from arctic_core.aoi import AOI, get_preset
+from arctic_core._paths import assets_dir, cache_dir
 from arctic_core.errors import InvalidInputError
+from arctic_core.grid import cells as grid
+from arctic_core.grid import land
+from arctic_core.grid.aoi import AOI, get_preset
 
 CHUKOTKA_BOX = AOI("chukotka", shapely.box(176.0, 66.0, 184.0, 73.0))  # Wrangel Island, Long Strait, the coast
 
@@ -136,7 +138,7 @@ def _rings(geom: dict) -> list:
 
 
 def test_shipped_land_layer():
-    path = land.assets_dir() / "land_arctic.geojson"
+    path = assets_dir() / "land_arctic.geojson"
     assert path.stat().st_size < 1_000_000
     fc = json.loads(path.read_text())
     assert fc["type"] == "FeatureCollection"
@@ -156,5 +158,5 @@ def test_write_land_asset(tmp_path):
 
 def test_cache_dir_env(monkeypatch, tmp_path):
     monkeypatch.setenv("ARCTIC_ROUTE_CACHE", str(tmp_path / "c"))
-    assert land.cache_dir() == tmp_path / "c"
+    assert cache_dir() == tmp_path / "c"
     assert (tmp_path / "c").is_dir()

@@ -8,7 +8,7 @@ import pytest
 from arctic_core import geo
 from arctic_core.config import Weights
 from arctic_core.errors import InvalidInputError
-from arctic_core.metrics import evaluate_route
+from arctic_core.routing.metrics import evaluate_route
 from arctic_core.solvers.exact import solve_exact
 from factories import make_problem
 

@@ -7,8 +7,8 @@ import pytest
 
 from arctic_core.config import Weights
 from arctic_core.errors import InvalidInputError
-from arctic_core.metrics import evaluate_route
-from arctic_core.model import Pruning, build_cqm
+from arctic_core.routing.metrics import evaluate_route
+from arctic_core.routing.model import Pruning, build_cqm
 from arctic_core.solvers.exact import solve_exact
 from factories import make_problem
 

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from arctic_core import pipeline
+from arctic_core._paths import cache_dir
 from arctic_core.config import Weights
 from arctic_core.errors import InvalidInputError
 from arctic_core.pipeline import RouteRequest, build_problem, plan_route
@@ -52,7 +53,7 @@ def test_route_cells_do_not_touch_land(nsr) -> None:
     """Independent check: exact polygon intersection of route hexagons with GSHHG pieces."""
     import shapely
 
-    from arctic_core import land
+    from arctic_core.grid import land
 
     out = pipeline.solve_problem(nsr, "exact")
     idx = land.land_pieces()
@@ -144,7 +145,8 @@ def test_real_file_without_thickness_is_named(shared_dir) -> None:
 
 def test_features_disk_cache_roundtrip(tmp_path, monkeypatch) -> None:
     """A second process-equivalent build reads F from disk, and a changed data file is recomputed."""
-    from arctic_core import features, land, synth
+    from arctic_core.data import features
+    from arctic_core.data import scenario as synth
 
     monkeypatch.setenv("ARCTIC_ROUTE_CACHE", str(tmp_path))
     data = tmp_path / "ice.nc"
@@ -152,19 +154,19 @@ def test_features_disk_cache_roundtrip(tmp_path, monkeypatch) -> None:
     req = RouteRequest(preset="small", data_path=str(data))
     pipeline.cell_features.cache_clear()
     first = build_problem(req).features
-    assert list((land.cache_dir() / "features").glob("*.npz"))
+    assert list((cache_dir() / "features").glob("*.npz"))
     pipeline.cell_features.cache_clear()
     monkeypatch.setattr(features, "map_features", lambda *a, **k: pytest.fail("recomputed cached features"))
     again = build_problem(req).features
     np.testing.assert_array_equal(again.values, first.values)
     assert again.dates == first.dates and again.missing == first.missing and again.variables == first.variables
-    assert features.load_features(next((land.cache_dir() / "features").glob("*.npz")), first.cells[:-1]) is None
+    assert features.load_features(next((cache_dir() / "features").glob("*.npz")), first.cells[:-1]) is None
     pipeline.cell_features.cache_clear()
 
 
 def test_large_graph_disk_cache(tmp_path, monkeypatch) -> None:
     """Graphs above the size threshold come back from disk identical to a fresh build."""
-    from arctic_core import graph as graph_mod
+    from arctic_core.grid import graph as graph_mod
 
     monkeypatch.setenv("ARCTIC_ROUTE_CACHE", str(tmp_path))
     monkeypatch.setattr(pipeline, "GRAPH_CACHE_MIN_CELLS", 0)

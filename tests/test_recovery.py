@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from arctic_core.model import build_cqm
-from arctic_core.recovery import recover_from_arcs, recover_route
+from arctic_core.routing.model import build_cqm
+from arctic_core.routing.recovery import recover_from_arcs, recover_route
 from arctic_core.solvers.exact import solve_exact
 from factories import make_problem
 

@@ -7,10 +7,10 @@ import pytest
 
 from arctic_core import solvers as reg
 from arctic_core.config import Weights
-from arctic_core.corridor import corridor_reduce
 from arctic_core.errors import InfeasibleModelError, InvalidInputError, LicenceLimitError, SolverUnavailableError
-from arctic_core.metrics import evaluate_route
-from arctic_core.model import build_cqm
+from arctic_core.routing.corridor import corridor_reduce
+from arctic_core.routing.metrics import evaluate_route
+from arctic_core.routing.model import build_cqm
 from arctic_core.solvers.exact import solve_exact
 from factories import make_problem
 

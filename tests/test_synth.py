@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from arctic_core import cli_data, synth
+from arctic_core.cli import data as cli_data
+from arctic_core.data import scenario as synth
+from arctic_core.data.icedata import open_ice_dataset
 from arctic_core.errors import InvalidInputError
-from arctic_core.icedata import open_ice_dataset
 
 CMEMS = ("sithick", "siage", "siconc", "sisnthick", "usi", "vsi")
 EXPECTED_ATTRS = {

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from arctic_core.errors import InvalidInputError
+from arctic_core.experiments.synthetic import PAPER_SIZES, SyntheticSpec, binaries_for_terms, brute_force, make_instance
 from arctic_core.solvers.generic import complete_slacks, solve_cqm, unavailable_reason
-from arctic_core.synthetic import PAPER_SIZES, SyntheticSpec, binaries_for_terms, brute_force, make_instance
 
 TINY = SyntheticSpec(n_quadratic=28, seed=3)  # 8 binaries, every pair a term: 256 assignments
 

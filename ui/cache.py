@@ -21,8 +21,9 @@ from typing import Any
 
 import streamlit as st
 
-from arctic_core import grid, pipeline, viz
-from arctic_core.land import assets_dir
+from arctic_core import pipeline, viz
+from arctic_core._paths import assets_dir
+from arctic_core.grid import cells as grid
 
 log = logging.getLogger(__name__)
 
@@ -106,8 +107,8 @@ def solver_choices() -> list[tuple[str, str, bool, str]]:
 
 @st.cache_data(show_spinner=False, max_entries=16)
 def inspect_data(path: str, path_mtime: float | None, var_map: str | None) -> dict[str, Any]:
-    """:func:`arctic_core.icedata.inspect_ice_file` summary (raises the core's DataError on a bad file)."""
-    from arctic_core import icedata
+    """:func:`arctic_core.data.icedata.inspect_ice_file` summary (raises the core's DataError on a bad file)."""
+    from arctic_core.data import icedata
 
     del path_mtime
     return icedata.inspect_ice_file(path, var_map=var_map or None)

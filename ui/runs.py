@@ -15,7 +15,8 @@ import json
 import time
 from typing import Any
 
-from arctic_core import export, pipeline, viz
+from arctic_core import pipeline, viz
+from arctic_core.io import export
 from arctic_core.solvers.exact import solve_exact
 
 

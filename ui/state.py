@@ -148,7 +148,8 @@ def sync_query_params() -> None:
 
 
 def _allowed(key: str) -> set[str]:
-    from arctic_core import aoi, viz
+    from arctic_core import viz
+    from arctic_core.grid import aoi
 
     return {
         PRESET: set(aoi.PRESETS),

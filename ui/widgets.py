@@ -16,10 +16,10 @@ from typing import Any
 import h3
 import streamlit as st
 
-from arctic_core import aoi as aoi_mod
 from arctic_core import pipeline, viz
 from arctic_core.config import WEIGHT_SPECS, ConcDirection, Weights
 from arctic_core.errors import ArcticCoreError
+from arctic_core.grid import aoi as aoi_mod
 from ui import cache, constants, runs, state
 from ui.runs import Run
 

@@ -7,9 +7,9 @@ import time
 from typing import Any
 
 from arctic_core.errors import InvalidInputError, SolverUnavailableError
-from arctic_core.metrics import evaluate_route
-from arctic_core.model import NO_PRUNING, Pruning, RoutingModel, build_cqm
-from arctic_core.problem import RoutingProblem
+from arctic_core.routing.metrics import evaluate_route
+from arctic_core.routing.model import NO_PRUNING, Pruning, RoutingModel, build_cqm
+from arctic_core.routing.problem import RoutingProblem
 from arctic_core.solvers._common import Solver
 from arctic_core.solvers.base import SolveResult
 from arctic_core.solvers.cplex import CplexSolver
@@ -91,7 +91,7 @@ def solve(
     time_limit_s
         Wall-clock budget of the solve (> 0).
     model
-        A prebuilt :func:`arctic_core.model.build_cqm` of ``problem``; built here when None.
+        A prebuilt :func:`arctic_core.routing.model.build_cqm` of ``problem``; built here when None.
     pruning
         Model pruning used when the model is built here.
     **opts

@@ -7,12 +7,11 @@ import os
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
+
+from arctic_core._types import FloatArray, IntArray
 
 log = logging.getLogger(__name__)
 
-IntArray = npt.NDArray[np.int64]
-FloatArray = npt.NDArray[np.float64]
 
 _KERNEL: Any = None
 _TRIED = False

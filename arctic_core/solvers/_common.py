@@ -11,9 +11,9 @@ import dimod
 import numpy as np
 
 from arctic_core.errors import InvalidInputError
-from arctic_core.model import RoutingModel
-from arctic_core.problem import RoutingProblem
-from arctic_core.recovery import recover_route
+from arctic_core.routing.model import RoutingModel
+from arctic_core.routing.problem import RoutingProblem
+from arctic_core.routing.recovery import recover_route
 from arctic_core.solvers.base import SolveResult
 
 

@@ -13,13 +13,10 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import breadth_first_order
 
 from arctic_core import geo
-from arctic_core.corridor import SubProblem, restrict_problem, ring_mask
+from arctic_core._types import BoolArray, FloatArray, IntArray
 from arctic_core.errors import NoRouteError
-from arctic_core.problem import RoutingProblem
-
-IntArray = npt.NDArray[np.int64]
-BoolArray = npt.NDArray[np.bool_]
-FloatArray = npt.NDArray[np.float64]
+from arctic_core.routing.corridor import SubProblem, restrict_problem, ring_mask
+from arctic_core.routing.problem import RoutingProblem
 
 
 def resolution(P: RoutingProblem) -> int:
@@ -169,7 +166,7 @@ def forward_arcs(
     neighbourhood with a much smaller treewidth (measured: 10 instead of 17 for a 3-cell-wide
     strip, 15 instead of 23 for a 5-cell-wide one). Nodes and their order are unchanged.
     """
-    from arctic_core.problem import RoutingProblem as RP
+    from arctic_core.routing.problem import RoutingProblem as RP
 
     sx = geo.to_xyz(np.asarray(seg_lat), np.asarray(seg_lng))
     if len(sx) < 2 or not S.n_arcs:

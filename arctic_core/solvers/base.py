@@ -5,10 +5,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-import numpy as np
-import numpy.typing as npt
-
-IntArray = npt.NDArray[np.int64]
+from arctic_core._types import IntArray
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -18,7 +15,7 @@ class SolveResult:
     ``nodes`` is the ordered route (node indices, start first) exactly as the back end
     produced it (after path recovery, when the back end returns arc activations);
     ``objective_reported`` is the back end's own number and is never used for scoring,
-    the evaluator (:mod:`arctic_core.metrics`) re-scores ``nodes``.
+    the evaluator (:mod:`arctic_core.routing.metrics`) re-scores ``nodes``.
     """
 
     solver: str

@@ -7,8 +7,8 @@ import time
 from typing import Any, ClassVar
 
 from arctic_core.errors import InfeasibleModelError, LicenceLimitError
-from arctic_core.model import RoutingModel
-from arctic_core.problem import RoutingProblem
+from arctic_core.routing.model import RoutingModel
+from arctic_core.routing.problem import RoutingProblem
 from arctic_core.solvers._common import (
     FlatCQM,
     Solver,
@@ -141,7 +141,7 @@ def _limit_error(n_vars: int, n_cons: int, detail: str) -> LicenceLimitError:
         f"the model has {n_vars} variables and {n_cons} constraints, but the installed CPLEX is the Community "
         f"Edition ({lim}; CPLEX error {CPXERR_RESTRICTED_VERSION}). Fixes: install a full CPLEX Optimization "
         f"Studio (academic licences are free) so `cplex` is not the promotional build, or shrink the model with "
-        f"corridor reduction (arctic_core.corridor.corridor_reduce / --corridor-rings) or pruning, or use the "
+        f"corridor reduction (arctic_core.routing.corridor.corridor_reduce / --corridor-rings) or pruning, or use the "
         f"`scip` back end (open source, no size limit)"
     )
     if detail:

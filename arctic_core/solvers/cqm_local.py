@@ -18,7 +18,7 @@ model of the ``small`` preset, 270 binaries). So this back end works coarse-to-f
    the incumbent plus the cells within 1 (or 2) rings of it, keeping only the arcs that do
    not run backwards along the stretch (``min_progress``), with the incumbent's entry/exit
    turn weights folded into linear terms and the length window shifted by the hops
-   outside, written with the project's builder (:func:`arctic_core.model.build_cqm`,
+   outside, written with the project's builder (:func:`arctic_core.routing.model.build_cqm`,
    ``flow_vartype="NONE"``) and turned into a BQM by ``dimod.cqm_to_bqm``. Such a strip
    has a small treewidth (min-fill: ~10 for 1 ring, ~15 for 2 rings), so each window is
    solved to its BQM ground state by ``TreeDecompositionSolver`` in 0.05-0.3 s. Windows
@@ -33,7 +33,7 @@ Lagrange multiplier is ``0.55 * incumbent`` (+1): every flow violation comes in 
 (imbalances sum to zero), so an infeasible x has penalty >= 2 lambda > the incumbent's
 cost, and the BQM's ground state is the window's optimum (a multiplier of 20 let the
 empty solution win, SPEC). Every sample is checked against the *full* window CQM and
-recovered by :func:`arctic_core.recovery.recover_route`; a window replaces its stretch
+recovered by :func:`arctic_core.routing.recovery.recover_route`; a window replaces its stretch
 only with a strictly cheaper route the sampler selected itself (no repaired arcs), so the
 incumbent never gets worse.
 
@@ -57,18 +57,16 @@ from typing import Any, ClassVar
 import numpy as np
 import numpy.typing as npt
 
-from arctic_core.corridor import restrict_problem, ring_mask
+from arctic_core._types import IntArray
 from arctic_core.errors import InfeasibleModelError, InvalidInputError, NoRouteError
-from arctic_core.metrics import evaluate_route
-from arctic_core.model import RoutingModel, build_cqm
-from arctic_core.problem import RoutingProblem
-from arctic_core.recovery import recover_route
+from arctic_core.routing.corridor import restrict_problem, ring_mask
+from arctic_core.routing.metrics import evaluate_route
+from arctic_core.routing.model import RoutingModel, build_cqm
+from arctic_core.routing.problem import RoutingProblem
+from arctic_core.routing.recovery import recover_route
 from arctic_core.solvers import _hierarchy as hier
 from arctic_core.solvers._common import Solver
 from arctic_core.solvers.base import SolveResult
-
-IntArray = npt.NDArray[np.int64]
-FloatArray = npt.NDArray[np.float64]
 
 #: Default window kinds: (rings around the stretch, stretch length in arcs).
 DEFAULT_WINDOWS = ((0, 1, 0, 24), (0, 2, 0, 16))

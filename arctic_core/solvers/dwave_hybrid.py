@@ -6,8 +6,8 @@ import time
 from typing import Any, ClassVar
 
 from arctic_core.errors import InfeasibleModelError, SolverUnavailableError
-from arctic_core.model import RoutingModel
-from arctic_core.problem import RoutingProblem
+from arctic_core.routing.model import RoutingModel
+from arctic_core.routing.problem import RoutingProblem
 from arctic_core.solvers._common import Solver, module_missing, require_model, result_from_sample
 from arctic_core.solvers.base import SolveResult
 

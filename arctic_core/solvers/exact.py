@@ -9,14 +9,12 @@ import numpy.typing as npt
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from arctic_core._types import FloatArray, IntArray
 from arctic_core.errors import NoRouteError
-from arctic_core.graph import components
-from arctic_core.problem import RoutingProblem
+from arctic_core.grid.graph import components
+from arctic_core.routing.problem import RoutingProblem
 from arctic_core.solvers import _astar_kernel
 from arctic_core.solvers.base import SolveResult
-
-IntArray = npt.NDArray[np.int64]
-FloatArray = npt.NDArray[np.float64]
 
 #: Problems with at least this many turns use the compiled A* kernel (numba): it is ~2x faster, but
 #: importing numba and loading the kernel costs 1-4 s once per process, more than the whole SciPy search

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
-from arctic_core.model import RoutingModel
-from arctic_core.problem import RoutingProblem
+from arctic_core.routing.model import RoutingModel
+from arctic_core.routing.problem import RoutingProblem
 from arctic_core.solvers._common import Solver
 from arctic_core.solvers.base import SolveResult
 from arctic_core.solvers.exact import solve_exact

@@ -1,8 +1,8 @@
 """Solving any dimod CQM (quadratic constraints allowed) with each back end, recording the incumbent/bound trajectory.
 
 The routing adapters (:mod:`arctic_core.solvers.gurobi`, ``cplex``, ``scip``) read a
-:class:`~arctic_core.model.RoutingModel` and recover a route; the synthetic benchmark
-(:mod:`arctic_core.synthetic`) has neither, and two quadratic constraints that
+:class:`~arctic_core.routing.model.RoutingModel` and recover a route; the synthetic benchmark
+(:mod:`arctic_core.experiments.synthetic`) has neither, and two quadratic constraints that
 :func:`arctic_core.solvers._common.flatten_cqm` rejects. This module reuses the adapters'
 model builders (``_to_gurobi``, ``_to_docplex``, ``_to_scip``) and licence checks for the
 linear part, adds the quadratic constraints, and records the run through each solver's

@@ -7,8 +7,8 @@ import time
 from typing import Any, ClassVar
 
 from arctic_core.errors import InfeasibleModelError, LicenceLimitError
-from arctic_core.model import RoutingModel
-from arctic_core.problem import RoutingProblem
+from arctic_core.routing.model import RoutingModel
+from arctic_core.routing.problem import RoutingProblem
 from arctic_core.solvers._common import (
     FlatCQM,
     Solver,
@@ -160,7 +160,7 @@ def _limit_error(n_vars: int, n_cons: int, quadratic: bool) -> LicenceLimitError
         f"the model has {n_vars} variables and {n_cons} constraints ({kind}), but the installed Gurobi licence "
         f"is size-limited ({lic}; the pip licence allows 200 variables once quadratic, 2,000 linear). Fixes: "
         f"install a full licence (gurobi.lic, e.g. a free academic one; point GRB_LICENSE_FILE at it), or "
-        f"shrink the model with corridor reduction (arctic_core.corridor.corridor_reduce / --corridor-rings) "
+        f"shrink the model with corridor reduction (arctic_core.routing.corridor.corridor_reduce / --corridor-rings) "
         f"or pruning, or use the `scip` back end (open source, no size limit)"
     )
     return LicenceLimitError(msg)

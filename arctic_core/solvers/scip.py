@@ -6,8 +6,8 @@ import time
 from typing import Any, ClassVar
 
 from arctic_core.errors import InfeasibleModelError
-from arctic_core.model import RoutingModel
-from arctic_core.problem import RoutingProblem
+from arctic_core.routing.model import RoutingModel
+from arctic_core.routing.problem import RoutingProblem
 from arctic_core.solvers._common import (
     FlatCQM,
     Solver,

@@ -10,8 +10,8 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from arctic_core import solvers as reg
-from arctic_core.metrics import evaluate_route
-from arctic_core.model import build_cqm
+from arctic_core.routing.metrics import evaluate_route
+from arctic_core.routing.model import build_cqm
 from arctic_core.solvers.exact import solve_exact
 from factories import make_problem
 

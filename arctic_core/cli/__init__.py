@@ -1,0 +1,1 @@
+"""The `arctic-route` command line: one module per command group."""

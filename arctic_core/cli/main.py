@@ -1,0 +1,58 @@
+"""The `arctic-route` entry point: the parser of every command group and the error boundary."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Sequence
+
+from arctic_core import __version__
+from arctic_core.cli import bench, compare, data, route
+from arctic_core.errors import ArcticCoreError
+
+log = logging.getLogger("arctic_core")
+
+EPILOG = """examples:
+  arctic-route route --from 65.9,-169.0 --to 71.27,72.07 --res 5 --solver exact --out route.geojson --json
+  arctic-route route --preset small --weights W_turn=10,K_safety=20
+  arctic-route grid --preset nsr --res 5 --out cells.geojson
+  arctic-route export-problem --preset small --out problem.json
+  arctic-route data inspect my_cmems.nc --var-map cice=siconc,hice=sithick
+"""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full argument parser."""
+    p = argparse.ArgumentParser(
+        prog="arctic-route",
+        description="Arctic ship routing over H3 hexagons and CMEMS sea ice: certified-optimal routes, "
+        "the paper's CQM/MIQP model on D-Wave, Gurobi, CPLEX and SCIP.",
+        epilog=EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    p.add_argument("-v", "--verbose", action="store_true", help="log progress to stderr")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    for mod in (route, data, compare, bench):
+        mod.register(sub)
+    return p
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(message)s")
+    try:
+        return int(args.func(args))
+    except ArcticCoreError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:  # pragma: no cover
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,120 @@
+"""The `route`, `export-problem`, `grid` and `weights` commands."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from arctic_core.cli.common import add_instance_options, request_from_args
+from arctic_core.config import WEIGHT_SPECS
+from arctic_core.errors import InvalidInputError
+
+
+def cmd_route(args: argparse.Namespace) -> int:
+    """Solve one route and print/write it."""
+    from arctic_core import pipeline
+    from arctic_core.io.export import route_feature_collection, write_json
+
+    built = pipeline.build_problem(request_from_args(args))
+    for w in built.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    outcome = pipeline.solve_problem(built, args.solver, time_limit_s=args.time_limit)
+    summary = outcome.summary()
+    if args.out:
+        P = built.problem
+        nodes = outcome.result.nodes
+        props = {k: v for k, v in summary.items() if k not in ("cells",)}
+        fc = route_feature_collection(P.lat[nodes], P.lng[nodes], summary["cells"], props)
+        write_json(fc, args.out)
+    if args.json:
+        print(json.dumps(summary, default=str))
+        return 0
+    m = outcome.metrics
+    print(built.start.describe("start"))
+    print(built.goal.describe("goal"))
+    for line in built.thresholds.lines():
+        print(f"threshold {line}")
+    print(
+        f"{summary['solver']}: {summary['status']}, objective {m.objective:.4f}, {m.selected_nodes} cells, "
+        f"{m.km:.1f} km, zigzag {m.zigzag_pct:.2f}% (sum {m.zigzag_sum:.3f}), CO2 {m.co2_kg:,.0f} kg"
+    )
+    print(f"build {summary['build_seconds']:.3f} s, solve {summary['solve_seconds']:.4f} s"
+          + (f", gap {100 * summary['gap']:.4g}%" if summary["gap"] is not None else ""))
+    for note in summary["notes"]:
+        print(f"note: {note}")
+    if args.out:
+        print(f"wrote {args.out}")
+    return 0
+
+
+def cmd_export_problem(args: argparse.Namespace) -> int:
+    """Write the problem JSON (nodes, arcs, turns, start, goal, window)."""
+    from arctic_core import pipeline
+
+    built = pipeline.build_problem(request_from_args(args))
+    path = built.problem.write_json(args.out)
+    P = built.problem
+    print(f"wrote {path}: {P.n_nodes} nodes, {P.n_arcs} arcs, {P.n_turns} turns, start {P.start}, goal {P.goal}")
+    return 0
+
+
+def cmd_grid(args: argparse.Namespace) -> int:
+    """Write the sea cells of an AOI as GeoJSON or Parquet."""
+    from arctic_core import pipeline
+    from arctic_core.grid import cells as grid_mod
+    from arctic_core.io.export import cells_to_geojson, cells_to_parquet, write_json
+
+    aoi = pipeline.load_aoi(args.preset if args.aoi is None else None, args.aoi, None)
+    if not 3 <= args.res <= 7:
+        msg = f"--res must be 3..7, got {args.res}"
+        raise InvalidInputError(msg)
+    cells = grid_mod.sea_cells(aoi, args.res)
+    out = Path(args.out)
+    if out.suffix.lower() == ".parquet":
+        cells_to_parquet(cells, out)
+    elif out.suffix.lower() in (".geojson", ".json"):
+        write_json(cells_to_geojson(cells), out)
+    else:
+        msg = f"--out must end in .geojson, .json or .parquet, got {out.name}"
+        raise InvalidInputError(msg)
+    print(f"wrote {out}: {len(cells)} sea cells of '{aoi.name}' at res {args.res}")
+    return 0
+
+
+def cmd_weights(args: argparse.Namespace) -> int:
+    """List the weights, defaults, ranges and meanings."""
+    del args
+    for s in WEIGHT_SPECS:
+        print(f"{s.name:16} default {s.default:<8g} range {s.low:g}..{s.high:g} [{s.unit}] ({s.group}) {s.help}")
+    return 0
+
+
+
+def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Add the commands of this module to the main parser's sub-parsers."""
+    r = sub.add_parser("route", help="compute a route", description="Compute one route and report its metrics.")
+    add_instance_options(r)
+    r.add_argument("--solver", default="exact", help="back end: exact (default), cqm-local, dwave-hybrid, gurobi, "
+                   "cplex, scip")
+    r.add_argument("--time-limit", type=float, default=None, metavar="S",
+                   help="budget of back ends that take one (default 30)")
+    r.add_argument("--out", default=None, metavar="FILE.geojson", help="write the route as GeoJSON")
+    r.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    r.set_defaults(func=cmd_route)
+
+    e = sub.add_parser("export-problem", help="write the instance as JSON for other solvers")
+    add_instance_options(e)
+    e.add_argument("--out", required=True, metavar="P.json")
+    e.set_defaults(func=cmd_export_problem)
+
+    gp = sub.add_parser("grid", help="sea cells of an AOI as GeoJSON or Parquet")
+    gp.add_argument("--preset", default=None, help="AOI preset (default nsr)")
+    gp.add_argument("--aoi", default=None, metavar="FILE.geojson")
+    gp.add_argument("--res", type=int, default=5, help="H3 resolution 3..7")
+    gp.add_argument("--out", required=True, metavar="FILE.geojson|FILE.parquet")
+    gp.set_defaults(func=cmd_grid)
+
+    wp = sub.add_parser("weights", help="list the cost-model weights, defaults and ranges")
+    wp.set_defaults(func=cmd_weights)

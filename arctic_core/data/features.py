@@ -1,0 +1,266 @@
+"""Grid points to H3 cells: the feature array F[cell, variable, day] (SPEC.md stage 2).
+
+Each grid point of the normalised :class:`~arctic_core.data.icedata.IceData` goes to the H3
+cell containing it (``latlng_to_cell`` at the cells' resolution, only for points inside
+the cells' bounding box); a cell's value is the NaN-aware mean of its points; a cell with
+no valid point takes the value of the nearest valid grid point (great-circle nearest, by
+a KD-tree on 3-D unit vectors). Missing variables are all-zero columns listed in
+``missing``: their cost terms are off.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime as dt
+import itertools
+import logging
+from pathlib import Path
+
+import h3
+import h3.api.basic_int as h3i
+import numpy as np
+import numpy.typing as npt
+from scipy.spatial import cKDTree
+
+from arctic_core._types import FloatArray, IntArray
+from arctic_core.config import EARTH_RADIUS_KM
+from arctic_core.data.icedata import CANONICAL, IceData
+from arctic_core.errors import DataError, InvalidInputError
+from arctic_core.geo import to_xyz
+
+log = logging.getLogger(__name__)
+
+
+#: A cell filled from a grid point farther than this gets a warning (the data do not cover it).
+FAR_FILL_KM = 100.0
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class CellFeatures:
+    """F[cell, variable, day] for a set of H3 cells.
+
+    ``values[i, k, t]`` is variable ``variables[k]`` (canonical name) of cell ``cells[i]``
+    on ``dates[t]``, float64, never NaN. ``n_points_per_cell[i]`` counts the grid points
+    that fall inside cell ``i``; ``filled_from_nearest`` counts cells that had at least one
+    value taken from the nearest valid grid point; ``max_fill_km`` is the largest such
+    distance.
+    """
+
+    cells: npt.NDArray[np.uint64]
+    variables: tuple[str, ...]
+    values: FloatArray
+    dates: tuple[dt.date, ...]
+    missing: frozenset[str]
+    warnings: tuple[str, ...]
+    n_points_per_cell: IntArray
+    filled_from_nearest: int
+    max_fill_km: float = 0.0
+
+    def day(self, i: int = 0) -> dict[str, FloatArray]:
+        """Canonical name -> ``[n_cells]`` values of day ``i`` (negative indices allowed)."""
+        n = len(self.dates)
+        if not isinstance(i, (int, np.integer)) or not -n <= int(i) < n:
+            msg = f"day index {i!r} out of range: the features have {n} day(s) ({', '.join(map(str, self.dates))})"
+            raise InvalidInputError(msg)
+        return {name: self.values[:, k, int(i)] for k, name in enumerate(self.variables)}
+
+
+def _cells_array(cells: npt.ArrayLike) -> tuple[npt.NDArray[np.uint64], int]:
+    arr = np.asarray(cells)
+    if arr.ndim != 1 or arr.size == 0:
+        msg = f"`cells` must be a non-empty 1-D array of H3 ids, got shape {arr.shape}"
+        raise InvalidInputError(msg)
+    if arr.dtype.kind in "OUS":
+        try:
+            arr = np.array([h3.str_to_int(str(c)) for c in arr], dtype=np.uint64)
+        except (ValueError, TypeError, h3.H3BaseException):
+            msg = "`cells` holds strings that are not H3 cell ids"
+            raise InvalidInputError(msg) from None
+    arr = arr.astype(np.uint64, copy=False)
+    res = h3i.get_resolution(int(arr[0]))
+    sample = arr[:: max(1, arr.size // 1000)]
+    if not all(h3i.is_valid_cell(int(c)) for c in sample):
+        msg = "`cells` holds values that are not valid H3 cell ids"
+        raise InvalidInputError(msg)
+    if any(h3i.get_resolution(int(c)) != res for c in sample):
+        msg = "`cells` mixes H3 resolutions; pass cells of one resolution"
+        raise InvalidInputError(msg)
+    return arr, res
+
+
+def _lng_window(lng: FloatArray) -> tuple[float, float]:
+    """(west, span): the shortest longitude arc holding every ``lng`` (handles +-180)."""
+    s = np.sort(np.mod(lng, 360.0))
+    gaps = np.diff(np.concatenate([s, [s[0] + 360.0]]))
+    k = int(np.argmax(gaps))
+    west = s[(k + 1) % s.size]
+    span = 360.0 - float(gaps[k])
+    return float(west), span
+
+
+def map_features(ice: IceData, cells: npt.ArrayLike) -> CellFeatures:
+    """Aggregate the grid points of ``ice`` into H3 ``cells`` (mean, nearest fill for empty cells).
+
+    Parameters
+    ----------
+    ice
+        Normalised sea-ice data (:func:`arctic_core.data.icedata.open_ice_dataset`).
+    cells
+        H3 cells of one resolution, ``uint64`` (or H3 strings).
+    """
+    cells_u, res = _cells_array(cells)
+    n_cells = cells_u.size
+    ds = ice.ds
+    n_days = len(ice.dates)
+    present = [v for v in CANONICAL if v in ds.data_vars and v not in ice.missing]
+    lat_all = np.asarray(ds["lat"].values, dtype=np.float64).ravel()
+    lng_all = np.asarray(ds["lng"].values, dtype=np.float64).ravel()
+
+    # the cells' bounding box (centroids + one cell radius), unwrapped across +-180
+    cent = np.fromiter(itertools.chain.from_iterable(map(h3i.cell_to_latlng, cells_u.tolist())),
+                       dtype=np.float64, count=2 * n_cells).reshape(n_cells, 2)
+    margin = 2.0 * h3.average_hexagon_edge_length(res, unit="km") / 111.0 + 0.01
+    lat_lo, lat_hi = cent[:, 0].min() - margin, cent[:, 0].max() + margin
+    west, span = _lng_window(cent[:, 1])
+    cos_max = np.cos(np.radians(min(89.0, max(abs(lat_lo), abs(lat_hi)))))
+    lng_margin = min(180.0, margin / max(cos_max, 1e-3))
+    if lat_hi >= 89.0 or span + 2 * lng_margin >= 360.0:
+        lng_ok = np.ones(lng_all.shape, dtype=bool)
+    else:
+        lng_ok = np.mod(lng_all - (west - lng_margin), 360.0) <= span + 2 * lng_margin
+    coord_ok = np.isfinite(lat_all) & np.isfinite(lng_all)
+    near = np.flatnonzero(lng_ok & (lat_all >= lat_lo) & (lat_all <= lat_hi) & coord_ok)
+
+    # grid point -> cell (h3 has no vectorised call: one tight comprehension)
+    pt_cells = np.fromiter(map(h3i.latlng_to_cell, lat_all[near].tolist(), lng_all[near].tolist(),
+                               itertools.repeat(res, near.size)), dtype=np.uint64, count=near.size)
+    order = np.argsort(cells_u, kind="stable")
+    sorted_cells = cells_u[order]
+    pos = np.searchsorted(sorted_cells, pt_cells)
+    pos = np.minimum(pos, n_cells - 1)
+    hit = sorted_cells[pos] == pt_cells
+    pt_idx = order[pos[hit]]  # cell index of each point that falls in a cell
+    pts = near[hit]
+    n_points = np.bincount(pt_idx, minlength=n_cells).astype(np.int64)
+
+    values = np.zeros((n_cells, len(CANONICAL), n_days), dtype=np.float64)
+    need_fill = np.zeros(n_cells, dtype=bool)
+    warns = list(ice.warnings)
+    if near.size and not hit.any():
+        warns.append("no grid point of the data falls inside the cells: every value is the nearest grid point's")
+    elif not near.size:
+        warns.append("the data do not cover the cells' area: every value is the nearest grid point's")
+    fill_jobs: list[tuple[int, int, npt.NDArray[np.bool_], FloatArray]] = []  # (k, t, cells to fill, day grid)
+    for name in present:
+        k = CANONICAL.index(name)
+        arr = np.asarray(ds[name].values, dtype=np.float64).reshape(n_days, -1)
+        for t in range(n_days):
+            v = arr[t, pts]
+            ok = np.isfinite(v)
+            sums = np.bincount(pt_idx[ok], weights=v[ok], minlength=n_cells)
+            cnt = np.bincount(pt_idx[ok], minlength=n_cells)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                values[:, k, t] = np.where(cnt > 0, sums / np.maximum(cnt, 1), np.nan)
+            empty = cnt == 0
+            if empty.any():
+                need_fill |= empty
+                fill_jobs.append((k, t, empty, arr[t]))
+
+    max_fill_km = 0.0
+    if fill_jobs:
+        max_fill_km = _fill_nearest(values, fill_jobs, cent, lat_all, lng_all, near, coord_ok)
+        if max_fill_km > FAR_FILL_KM:
+            warns.append(f"some cells take values from grid points up to {max_fill_km:.0f} km away: "
+                         f"the data barely cover them")
+        log.debug("filled %d cells from nearest points (max %.1f km)", need_fill.sum(), max_fill_km)
+    return CellFeatures(cells=cells_u, variables=CANONICAL, values=values, dates=tuple(ice.dates),
+                        missing=frozenset(ice.missing), warnings=tuple(warns), n_points_per_cell=n_points,
+                        filled_from_nearest=int(need_fill.sum()), max_fill_km=float(max_fill_km))
+
+
+def _fill_nearest(values: FloatArray, jobs: list[tuple[int, int, npt.NDArray[np.bool_], FloatArray]],
+                  cent: FloatArray, lat_all: FloatArray, lng_all: FloatArray, near: IntArray,
+                  coord_ok: npt.NDArray[np.bool_]) -> float:
+    """Fill ``values[empty, k, t]`` from the nearest valid grid point; return the max distance (km).
+
+    One KD-tree per distinct validity mask (usually one: the land mask). Candidates are the
+    points near the cells; if none of those is valid, every point of the grid.
+    """
+    trees: dict[bytes, tuple[cKDTree, IntArray]] = {}
+    answers: dict[tuple[bytes, bytes], IntArray] = {}
+    max_chord = 0.0
+    for k, t, empty, grid in jobs:
+        for cand in (near, None):
+            idx = np.flatnonzero(coord_ok) if cand is None else cand
+            valid = idx[np.isfinite(grid[idx])]
+            if valid.size:
+                break
+        else:
+            msg = f"no valid grid point at all for variable {CANONICAL[k]!r} on day {t}: cannot fill empty cells"
+            raise DataError(msg)
+        key = (b"all" if cand is None else b"near") + np.packbits(np.isfinite(grid[idx])).tobytes()
+        if key not in trees:
+            trees[key] = (cKDTree(to_xyz(lat_all[valid], lng_all[valid])), valid)
+        qkey = (key, np.packbits(empty).tobytes())
+        if qkey not in answers:  # same validity and same empty cells: one query serves every variable/day
+            tree, valid_idx = trees[key]
+            dist, j = tree.query(to_xyz(cent[empty, 0], cent[empty, 1]))
+            answers[qkey] = valid_idx[j]
+            max_chord = max(max_chord, float(np.max(dist)))
+        values[empty, k, t] = grid[answers[qkey]]
+    return 2.0 * EARTH_RADIUS_KM * float(np.arcsin(min(1.0, max_chord / 2.0)))
+
+
+# ----------------------------------------------------------------------------- on-disk cache
+#: Bump when map_features changes what it computes, so stale cached features are not reused.
+FEATURES_CACHE_VERSION = 1
+
+
+def save_features(F: CellFeatures, path: str | Path) -> Path:
+    """Write features to a compressed .npz (values, cells, counts) with its metadata as JSON inside."""
+    import json
+
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    meta = {
+        "version": FEATURES_CACHE_VERSION,
+        "variables": list(F.variables),
+        "dates": [d.isoformat() for d in F.dates],
+        "missing": sorted(F.missing),
+        "warnings": list(F.warnings),
+        "filled_from_nearest": int(F.filled_from_nearest),
+        "max_fill_km": float(F.max_fill_km),
+    }
+    tmp = p.with_name(p.name + ".tmp.npz")
+    np.savez_compressed(tmp, cells=F.cells, values=F.values, n_points_per_cell=F.n_points_per_cell,
+                        meta=np.array(json.dumps(meta)))
+    tmp.replace(p)
+    return p
+
+
+def load_features(path: str | Path, cells: npt.ArrayLike) -> CellFeatures | None:
+    """Features saved by :func:`save_features` for exactly these ``cells``; None if absent or stale."""
+    import json
+
+    p = Path(path)
+    if not p.is_file():
+        return None
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"]))
+            if meta.get("version") != FEATURES_CACHE_VERSION or not np.array_equal(z["cells"], cells):
+                return None
+            return CellFeatures(
+                cells=z["cells"].astype(np.uint64),
+                variables=tuple(meta["variables"]),
+                values=z["values"].astype(np.float64),
+                dates=tuple(dt.date.fromisoformat(d) for d in meta["dates"]),
+                missing=frozenset(meta["missing"]),
+                warnings=tuple(meta["warnings"]),
+                n_points_per_cell=z["n_points_per_cell"].astype(np.int64),
+                filled_from_nearest=int(meta["filled_from_nearest"]),
+                max_fill_km=float(meta["max_fill_km"]),
+            )
+    except (OSError, ValueError, KeyError):  # a damaged cache file is recomputed, never fatal
+        log.warning("ignoring unreadable features cache %s", p)
+        return None

@@ -1,0 +1,161 @@
+"""Adjacency of sea cells as arrays: directed arcs (CSR by tail), turn pairs, their angles and arc geometry."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Protocol
+
+import h3.api.basic_int as h3i
+import numpy as np
+import numpy.typing as npt
+
+from arctic_core import geo
+from arctic_core._types import CellArray, FloatArray, IntArray
+from arctic_core.errors import InvalidInputError
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ArcGeometry:
+    """Weight- and endpoint-independent arc geometry, computed once per graph.
+
+    ``mid``: unit vectors (m, 3) of the arcs' great-circle midpoints; ``dir``: unit
+    tangent vectors (m, 3) at the midpoints in the direction of travel.
+    """
+
+    mid: FloatArray
+    dir: FloatArray
+
+    def east_north(self) -> tuple[FloatArray, FloatArray]:
+        """sin and cos of each arc's true bearing at its midpoint (east and north components of dir)."""
+        x, y, z = self.mid[:, 0], self.mid[:, 1], self.mid[:, 2]
+        dx, dy, dz = self.dir[:, 0], self.dir[:, 1], self.dir[:, 2]
+        c = np.maximum(np.hypot(x, y), 1e-15)  # cos(latitude)
+        east = (-y * dx + x * dy) / c
+        north = -z * (x * dx + y * dy) / c + c * dz
+        return east, north
+
+
+def arc_geometry(lat: FloatArray, lng: FloatArray, arc_u: IntArray, arc_v: IntArray) -> ArcGeometry:
+    """Midpoints and travel directions of arcs (the great circle through u, v at its midpoint is parallel to v - u)."""
+    xyz = geo.to_xyz(lat, lng)
+    a, b = xyz[arc_u], xyz[arc_v]
+    mid = a + b
+    mid /= np.linalg.norm(mid, axis=1, keepdims=True)
+    d = b - a
+    d /= np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-15)
+    return ArcGeometry(mid, d)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class CellGraph:
+    """Topology and geometry of a sea-cell grid, independent of weights and data.
+
+    Arcs are sorted by (arc_u, arc_v); turns (a, b) are every arc a = (i, j) followed by an
+    arc b = (j, k) with k != i, sorted by (a, b); ``turn_cos`` is cos(theta) of the turning
+    angle at j from true spherical bearings.
+    """
+
+    cells: CellArray
+    lat: FloatArray
+    lng: FloatArray
+    arc_u: IntArray
+    arc_v: IntArray
+    arc_km: FloatArray
+    turn_a: IntArray
+    turn_b: IntArray
+    turn_cos: FloatArray
+    geometry: ArcGeometry
+
+    @property
+    def res(self) -> int:
+        """H3 resolution of the cells."""
+        return int(h3i.get_resolution(int(self.cells[0]))) if len(self.cells) else -1
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of cells."""
+        return len(self.cells)
+
+    def index_of(self, cells: npt.ArrayLike) -> IntArray:
+        """Node indices of H3 int ids; -1 where a cell is not in the graph."""
+        want = np.atleast_1d(np.asarray(cells, dtype=np.uint64))
+        pos = np.clip(np.searchsorted(self.cells, want), 0, max(len(self.cells) - 1, 0))
+        return np.where(self.cells[pos] == want, pos, -1).astype(np.int64)
+
+
+def build_graph(cells: npt.ArrayLike) -> CellGraph:
+    """Build the arc/turn arrays of a set of H3 cells (all of one resolution).
+
+    Parameters
+    ----------
+    cells
+        H3 ids as uint64 (or anything ``np.asarray(..., uint64)`` accepts); sorted here.
+    """
+    c = np.unique(np.asarray(cells, dtype=np.uint64))
+    if len(c) < 2:
+        msg = f"a routing grid needs at least 2 sea cells, got {len(c)}; enlarge the AOI or raise the resolution"
+        raise InvalidInputError(msg)
+    res = {h3i.get_resolution(int(x)) for x in c[:: max(1, len(c) // 64)]}
+    if len(res) != 1:
+        msg = f"all cells must share one H3 resolution, found {sorted(res)}"
+        raise InvalidInputError(msg)
+    ll = np.array([h3i.cell_to_latlng(int(x)) for x in c], dtype=np.float64)
+    lat, lng = ll[:, 0], geo.wrap_lng(ll[:, 1])
+    # neighbours: h3 has no vectorised call; one grid_disk per cell (pentagon-safe), then vectorised lookup
+    ring_lists = [h3i.grid_disk(int(x), 1) for x in c]
+    counts = np.fromiter((len(r) for r in ring_lists), dtype=np.int64, count=len(c))
+    nb = np.fromiter((y for r in ring_lists for y in r), dtype=np.uint64, count=int(counts.sum()))
+    src = np.repeat(np.arange(len(c), dtype=np.int64), counts)
+    pos = np.clip(np.searchsorted(c, nb), 0, len(c) - 1)
+    keep = (c[pos] == nb) & (pos != src)
+    arc_u, arc_v = src[keep], pos[keep].astype(np.int64)
+    order = np.lexsort((arc_v, arc_u))
+    return graph_from_arcs(c, lat, lng, arc_u[order], arc_v[order])
+
+
+def graph_from_arcs(cells: CellArray, lat: FloatArray, lng: FloatArray, arc_u: IntArray, arc_v: IntArray) -> CellGraph:
+    """The CellGraph of known cells (sorted), centroids and arcs (sorted by (u, v)): turns, angles, geometry.
+
+    :func:`build_graph` finds the arcs with h3; a graph cached on disk comes back through here.
+    """
+    arc_u, arc_v = np.asarray(arc_u, dtype=np.int64), np.asarray(arc_v, dtype=np.int64)
+    arc_km = geo.haversine_km(lat[arc_u], lng[arc_u], lat[arc_v], lng[arc_v])
+    turn_a, turn_b = _turn_pairs(len(cells), arc_u, arc_v)
+    # turning angle = departure bearing of b at its tail - arrival bearing of a at its head;
+    # both are per-arc quantities, so the trigonometry runs once per arc, not once per turn
+    la_u, lo_u, la_v, lo_v = lat[arc_u], lng[arc_u], lat[arc_v], lng[arc_v]
+    arrive = geo.final_bearing_rad(la_u, lo_u, la_v, lo_v)
+    depart = geo.initial_bearing_rad(la_u, lo_u, la_v, lo_v)
+    tcos = np.cos(depart[turn_b] - arrive[turn_a])
+    geometry = arc_geometry(lat, lng, arc_u, arc_v)
+    return CellGraph(cells, lat, lng, arc_u, arc_v, arc_km, turn_a, turn_b, tcos, geometry)
+
+
+def _turn_pairs(n: int, arc_u: IntArray, arc_v: IntArray) -> tuple[IntArray, IntArray]:
+    """All (a, b) with head(a) == tail(b) and head(b) != tail(a), sorted by (a, b)."""
+    ptr = np.searchsorted(arc_u, np.arange(n + 1))
+    deg = np.diff(ptr)
+    cnt = deg[arc_v]
+    turn_a = np.repeat(np.arange(len(arc_u), dtype=np.int64), cnt)
+    first = np.repeat(np.cumsum(cnt) - cnt, cnt)
+    offs = np.arange(len(turn_a), dtype=np.int64) - first
+    turn_b = ptr[arc_v[turn_a]] + offs
+    keep = arc_v[turn_b] != arc_u[turn_a]
+    return turn_a[keep], turn_b[keep].astype(np.int64)
+
+
+class _Arcs(Protocol):
+    cells: CellArray
+    arc_u: IntArray
+    arc_v: IntArray
+
+
+def components(G: _Arcs) -> IntArray:
+    """Connected-component label of every node."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    n = len(G.cells)
+    m = csr_matrix((np.ones(len(G.arc_u)), (G.arc_u, G.arc_v)), shape=(n, n))
+    _, labels = connected_components(m, directed=False)
+    return labels.astype(np.int64)

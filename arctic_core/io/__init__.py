@@ -1,0 +1,1 @@
+"""Route and cell exchange formats written and read by the tool."""

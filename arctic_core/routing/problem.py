@@ -1,0 +1,248 @@
+"""The routing instance every solver reads: nodes, arcs (CSR), turn pairs, terminals and length window."""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import json
+from pathlib import Path
+from typing import Any
+
+import h3
+import numpy as np
+import numpy.typing as npt
+
+from arctic_core._types import FloatArray, IntArray
+from arctic_core.errors import InvalidInputError
+
+#: Names of the per-arc cost terms kept for the objective-by-term breakdown.
+ARC_TERMS = ("ice", "side", "lat", "dist", "drift", "H")
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class RoutingProblem:
+    """One routing instance in plain arrays (SPEC.md objective).
+
+    Objective of a route (a set of arcs x) = sum arc_cost[x] + sum turn_w over consecutive
+    chosen arc pairs + Phi_len(len(x)), with Phi_len = W_len [max(0, L_min - n)^2 + max(0, n - L_max)^2]
+    (``L_max == 0`` means no upper bound).
+
+    Arcs are sorted by (arc_u, arc_v): the out-arcs of node u are ``arc_ptr[u]:arc_ptr[u+1]``.
+    Turns (a, b) mean arc a = (i, j) followed by arc b = (j, k), k != i; they are sorted by a,
+    and the turns leaving arc a are ``turn_ptr[a]:turn_ptr[a+1]``.
+    """
+
+    cells: npt.NDArray[np.uint64]  # H3 ids (int form) of the nodes
+    lat: FloatArray
+    lng: FloatArray  # in [-180, 180)
+    arc_u: IntArray
+    arc_v: IntArray
+    arc_cost: FloatArray
+    arc_km: FloatArray
+    turn_a: IntArray
+    turn_b: IntArray
+    turn_w: FloatArray
+    start: int
+    goal: int
+    L_min: int = 0
+    L_max: int = 0
+    W_len: float = 0.0
+    arc_terms: dict[str, FloatArray] = dataclasses.field(default_factory=dict)
+    meta: dict[str, Any] = dataclasses.field(default_factory=dict)
+    arc_ptr: IntArray = dataclasses.field(init=False, repr=False)
+    turn_ptr: IntArray = dataclasses.field(init=False, repr=False)
+    in_ptr: IntArray = dataclasses.field(init=False, repr=False)
+    in_arcs: IntArray = dataclasses.field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        n, m = len(self.cells), len(self.arc_u)
+        if m > 1 and np.any(np.diff(self.arc_u * max(n, 1) + self.arc_v) <= 0):
+            msg = "RoutingProblem arcs must be unique and sorted by (`arc_u`, `arc_v`)"
+            raise InvalidInputError(msg)
+        if len(self.turn_a) and np.any(np.diff(self.turn_a) < 0):
+            msg = "RoutingProblem turns must be sorted by first arc `turn_a`"
+            raise InvalidInputError(msg)
+        for name in ("start", "goal"):
+            v = getattr(self, name)
+            if not 0 <= v < n:
+                msg = f"`{name}` node index {v} is outside 0..{n - 1}"
+                raise InvalidInputError(msg)
+        if self.start == self.goal:
+            msg = "start and goal are the same node; pick two different cells"
+            raise InvalidInputError(msg)
+        if m and (np.any(~np.isfinite(self.arc_cost)) or np.any(self.arc_cost <= 0)):
+            msg = "every arc cost must be finite and > 0 (H > 0 guarantees this)"
+            raise InvalidInputError(msg)
+        object.__setattr__(self, "arc_ptr", np.searchsorted(self.arc_u, np.arange(n + 1)).astype(np.int64))
+        object.__setattr__(self, "turn_ptr", np.searchsorted(self.turn_a, np.arange(m + 1)).astype(np.int64))
+        order = np.argsort(self.arc_v, kind="stable").astype(np.int64)
+        object.__setattr__(self, "in_arcs", order)
+        object.__setattr__(self, "in_ptr", np.searchsorted(self.arc_v[order], np.arange(n + 1)).astype(np.int64))
+
+    # ------------------------------------------------------------------ sizes
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes (sea cells)."""
+        return len(self.cells)
+
+    @property
+    def n_arcs(self) -> int:
+        """Number of directed arcs."""
+        return len(self.arc_u)
+
+    @property
+    def n_turns(self) -> int:
+        """Number of consecutive-arc pairs (the model's quadratic terms)."""
+        return len(self.turn_a)
+
+    def cell_str(self, idx: int | npt.ArrayLike) -> list[str]:
+        """H3 string ids of node indices."""
+        return [h3.int_to_str(int(c)) for c in np.atleast_1d(self.cells[np.asarray(idx)])]
+
+    # ------------------------------------------------------------------ scoring helpers
+    def phi_len(self, n_arcs: int) -> float:
+        """Soft length-window penalty of a route with ``n_arcs`` arcs."""
+        low = max(0, self.L_min - n_arcs)
+        high = max(0, n_arcs - self.L_max) if self.L_max else 0
+        return float(self.W_len * (low * low + high * high))
+
+    @functools.cached_property
+    def turn_csr(self) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.int32]]:
+        """(indptr, indices) of the arc-expanded graph (row a: the arcs b that may follow a), int32."""
+        return self.turn_ptr.astype(np.int32), self.turn_b.astype(np.int32)
+
+    @functools.cached_property
+    def forward_csr(self) -> Any:
+        """Cell graph with arc costs as a SciPy CSR matrix (u -> v)."""
+        from scipy.sparse import csr_matrix
+
+        n = self.n_nodes
+        return csr_matrix((self.arc_cost, self.arc_v.astype(np.int32), self.arc_ptr.astype(np.int32)), shape=(n, n))
+
+    @functools.cached_property
+    def reverse_csr(self) -> Any:
+        """Cell graph with arc costs, arcs reversed (v -> u), as a SciPy CSR matrix."""
+        from scipy.sparse import csr_matrix
+
+        n = self.n_nodes
+        order = self.in_arcs
+        return csr_matrix((self.arc_cost[order], self.arc_u[order].astype(np.int32), self.in_ptr.astype(np.int32)),
+                          shape=(n, n))
+
+    @functools.cached_property
+    def _arc_key(self) -> IntArray:
+        return self.arc_u * self.n_nodes + self.arc_v  # sorted because arcs are sorted by (u, v)
+
+    @functools.cached_property
+    def _turn_key(self) -> IntArray:
+        return self.turn_a * self.n_arcs + self.turn_b  # sorted because turns are sorted by (a, b)
+
+    def arc_index(self, u: npt.ArrayLike, v: npt.ArrayLike) -> IntArray:
+        """Arc ids of (u, v) node pairs; -1 where no such arc."""
+        u_a, v_a = np.atleast_1d(np.asarray(u, dtype=np.int64)), np.atleast_1d(np.asarray(v, dtype=np.int64))
+        return _lookup(self._arc_key, u_a * self.n_nodes + v_a)
+
+    def turn_index(self, a: npt.ArrayLike, b: npt.ArrayLike) -> IntArray:
+        """Turn ids of (a, b) arc pairs; -1 where that pair is not a turn."""
+        a_a, b_a = np.atleast_1d(np.asarray(a, dtype=np.int64)), np.atleast_1d(np.asarray(b, dtype=np.int64))
+        return _lookup(self._turn_key, a_a * self.n_arcs + b_a)
+
+    # ------------------------------------------------------------------ export
+    def to_json_dict(self) -> dict[str, Any]:
+        """The `export-problem` JSON: enough for anyone to re-solve this instance."""
+        return {
+            "format": "arctic-route-problem/1",
+            "objective": "sum(arc cost) + sum(turn weight for consecutive arcs a->b) + "
+            "W_len*(max(0,L_min-n)^2 + max(0,n-L_max)^2), n = number of arcs; L_max = 0 means no upper bound",
+            "nodes": [
+                {"h3": h3.int_to_str(int(c)), "lat": round(float(la), 6), "lon": round(float(lo), 6)}
+                for c, la, lo in zip(self.cells, self.lat, self.lng, strict=True)
+            ],
+            "arcs": [
+                {"u": int(u), "v": int(v), "cost": float(c)}
+                for u, v, c in zip(self.arc_u, self.arc_v, self.arc_cost, strict=True)
+            ],
+            "turns": [
+                {"a": int(a), "b": int(b), "weight": float(w)}
+                for a, b, w in zip(self.turn_a, self.turn_b, self.turn_w, strict=True)
+            ],
+            "start": int(self.start),
+            "goal": int(self.goal),
+            "L_min": int(self.L_min),
+            "L_max": int(self.L_max),
+            "W_len": float(self.W_len),
+            "meta": _jsonable(self.meta),
+        }
+
+    def write_json(self, path: str | Path) -> Path:
+        """Write :meth:`to_json_dict` to ``path``."""
+        p = Path(path)
+        p.write_text(json.dumps(self.to_json_dict()))
+        return p
+
+    @classmethod
+    def from_json_dict(cls, data: dict[str, Any]) -> RoutingProblem:
+        """Rebuild an instance written by :meth:`to_json_dict` (arcs/turns re-sorted if needed)."""
+        try:
+            nodes = data["nodes"]
+            arcs = data["arcs"]
+            turns = data["turns"]
+            cells = np.array([h3.str_to_int(n["h3"]) for n in nodes], dtype=np.uint64)
+            lat = np.array([n["lat"] for n in nodes], dtype=np.float64)
+            lng = np.array([n["lon"] for n in nodes], dtype=np.float64)
+            au = np.array([a["u"] for a in arcs], dtype=np.int64)
+            av = np.array([a["v"] for a in arcs], dtype=np.int64)
+            ac = np.array([a["cost"] for a in arcs], dtype=np.float64)
+            ta = np.array([t["a"] for t in turns], dtype=np.int64)
+            tb = np.array([t["b"] for t in turns], dtype=np.int64)
+            tw = np.array([t["weight"] for t in turns], dtype=np.float64)
+            start, goal = int(data["start"]), int(data["goal"])
+        except (KeyError, TypeError, ValueError) as exc:
+            msg = f"not an arctic-route problem file ({exc!r}); write one with `arctic-route export-problem`"
+            raise InvalidInputError(msg) from exc
+        order = np.lexsort((av, au))
+        remap = np.empty_like(order)
+        remap[order] = np.arange(len(order))
+        ta, tb = remap[ta], remap[tb]
+        torder = np.lexsort((tb, ta))
+        from arctic_core.geo import haversine_km
+
+        au, av, ac = au[order], av[order], ac[order]
+        return cls(
+            cells=cells,
+            lat=lat,
+            lng=lng,
+            arc_u=au,
+            arc_v=av,
+            arc_cost=ac,
+            arc_km=haversine_km(lat[au], lng[au], lat[av], lng[av]),
+            turn_a=ta[torder],
+            turn_b=tb[torder],
+            turn_w=tw[torder],
+            start=start,
+            goal=goal,
+            L_min=int(data.get("L_min", 0)),
+            L_max=int(data.get("L_max", 0)),
+            W_len=float(data.get("W_len", 0.0)),
+            meta=dict(data.get("meta", {})),
+        )
+
+
+def _lookup(sorted_keys: IntArray, want: IntArray) -> IntArray:
+    """Positions of ``want`` in ``sorted_keys``; -1 where absent."""
+    if not len(sorted_keys):
+        return np.full(len(want), -1, dtype=np.int64)
+    pos = np.clip(np.searchsorted(sorted_keys, want), 0, len(sorted_keys) - 1)
+    return np.where(sorted_keys[pos] == want, pos, -1).astype(np.int64)
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    return obj
