@@ -12,7 +12,6 @@
 from __future__ import annotations
 
 import hashlib
-import json
 import logging
 import tempfile
 import threading
@@ -22,8 +21,9 @@ from typing import Any
 import streamlit as st
 
 from arctic_core import pipeline, viz
-from arctic_core._paths import assets_dir
+from arctic_core.errors import ArcticCoreError
 from arctic_core.grid import cells as grid
+from arctic_core.grid import land
 
 log = logging.getLogger(__name__)
 
@@ -81,20 +81,15 @@ def hex_layer(
     return viz.records_json(recs), vmin, vmax, len(recs)
 
 
-@st.cache_data(show_spinner=False)
-def _land_asset(path: str, path_mtime: float | None) -> dict[str, Any]:
-    del path_mtime
-    return json.loads(Path(path).read_text(encoding="utf-8"))
-
-
 @st.cache_data(show_spinner=False, max_entries=16)
 def land_layer(bbox: tuple[float, float, float, float]) -> dict[str, Any] | None:
-    """Land polygons around ``bbox`` from the shipped offline layer (None if the asset is missing)."""
-    path = assets_dir() / "land_arctic.geojson"
-    if not path.is_file():
-        log.warning("offline land layer %s is missing: the map shows no land", path)
+    """Land polygons around ``bbox`` from the shipped offline layer (None, with a warning, if it is missing)."""
+    try:
+        fc = land.offline_land_geojson()
+    except ArcticCoreError as exc:
+        log.warning("%s: the map shows no land", exc)
         return None
-    return viz.land_records(viz.clip_land(_land_asset(str(path), mtime(str(path))), bbox))
+    return viz.land_records(viz.clip_land(fc, bbox))
 
 
 @st.cache_data(show_spinner=False, ttl=300)

@@ -18,15 +18,27 @@ def add_instance_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--to", dest="goal", default=None, metavar="LAT,LON", help="goal point (default: the AOI's)")
     g.add_argument("--res", type=int, default=5, help="H3 resolution 3..7 (default 5)")
     g.add_argument("--data", default=None, metavar="FILE.nc", help="CMEMS-style NetCDF (default: embedded scenario)")
-    g.add_argument("--var-map", default=None, metavar="NAME=CMEMS_NAME,...",
-                   help="variable names of other products, e.g. cice=siconc,hice=sithick")
+    g.add_argument(
+        "--var-map",
+        default=None,
+        metavar="NAME=CMEMS_NAME,...",
+        help="variable names of other products, e.g. cice=siconc,hice=sithick",
+    )
     g.add_argument("--date", default=None, metavar="YYYY-MM-DD", help="day of the data (default: the first)")
     g.add_argument("--snap-km", type=float, default=50.0, help="max distance to snap start/goal to a sea cell (km)")
     names = ", ".join(s.name for s in WEIGHT_SPECS)
-    g.add_argument("--weights", default=None, metavar="NAME=VALUE,...",
-                   help=f"override cost-model weights ({names}); see `arctic-route weights`")
-    g.add_argument("--conc-direction", choices=[d.value for d in ConcDirection], default=None,
-                   help="penalise high concentration (default, physical) or low (as printed in the paper)")
+    g.add_argument(
+        "--weights",
+        default=None,
+        metavar="NAME=VALUE,...",
+        help=f"override cost-model weights ({names}); see `arctic-route weights`",
+    )
+    g.add_argument(
+        "--conc-direction",
+        choices=[d.value for d in ConcDirection],
+        default=None,
+        help="penalise high concentration (default, physical) or low (as printed in the paper)",
+    )
 
 
 def parse_weights(text: str | None, conc_direction: str | None = None) -> Weights:

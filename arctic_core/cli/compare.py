@@ -5,17 +5,14 @@ from __future__ import annotations
 import argparse
 import sys
 
-from arctic_core.compare import compare, format_table, rows_to_csv, rows_to_json
+from arctic_core.cli.common import add_instance_options
 from arctic_core.errors import InvalidInputError
-from arctic_core.routing.corridor import corridor_reduce
 
 DEFAULT_SOLVERS = "exact,cqm-local,gurobi,cplex,scip"
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> argparse.ArgumentParser:
     """Add ``compare`` to the main parser's sub-parsers."""
-    from arctic_core.cli.common import add_instance_options
-
     p = subparsers.add_parser(
         "compare",
         help="run several back ends on one instance and compare them",
@@ -37,6 +34,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     """Build the instance, run the back ends, print and write the table."""
     from arctic_core import pipeline
     from arctic_core.cli.common import request_from_args
+    from arctic_core.compare import compare, format_table, rows_to_csv, rows_to_json
+    from arctic_core.routing.corridor import corridor_reduce
 
     names = [s.strip() for s in args.solvers.split(",") if s.strip()]
     if not names:

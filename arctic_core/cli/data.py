@@ -16,9 +16,6 @@ from pathlib import Path
 from typing import Any
 
 from arctic_core.config import ConcDirection
-from arctic_core.data import cmems, icedata
-from arctic_core.data import scenario as synth
-from arctic_core.routing import costs
 
 log = logging.getLogger(__name__)
 
@@ -29,6 +26,8 @@ def _out(text: str) -> None:
 
 def cmd_synth(args: argparse.Namespace) -> int:
     """Write the default synthetic scenario (CMEMS layout) and print its path."""
+    from arctic_core.data import scenario as synth
+
     path = synth.write_default_scenario(args.out, days=args.days, grid_deg=args.grid_deg)
     _out(str(path))
     return 0
@@ -40,9 +39,12 @@ def _fmt(v: float | None) -> str:
 
 def cmd_inspect(args: argparse.Namespace) -> int:
     """Print what a sea-ice file holds and how it will be read."""
+    from arctic_core.data import icedata
+
     info = icedata.inspect_ice_file(args.file, var_map=args.var_map, group=args.group)
-    info["thresholds"] = file_thresholds(args.file, var_map=args.var_map, group=args.group,
-                                         percentile=args.percentile, date=args.date)
+    info["thresholds"] = file_thresholds(
+        args.file, var_map=args.var_map, group=args.group, percentile=args.percentile, date=args.date
+    )
     if args.json:
         _out(json.dumps(info, indent=2))
         return 0
@@ -62,11 +64,16 @@ def cmd_inspect(args: argparse.Namespace) -> int:
             lines.append(f"{v['canonical']:<12} {v['file_variable'] or '-':<14} {'':<6} {'(missing: term off)':>26}")
             continue
         s: dict[str, Any] = v["ice_covered"]
-        lines.append(f"{v['canonical']:<12} {v['file_variable']:<14} {v['units']:<6} {_fmt(s['min']):>8} "
-                     f"{_fmt(s['mean']):>8} {_fmt(s['max']):>8}")
+        lines.append(
+            f"{v['canonical']:<12} {v['file_variable']:<14} {v['units']:<6} {_fmt(s['min']):>8} "
+            f"{_fmt(s['mean']):>8} {_fmt(s['max']):>8}"
+        )
     th = info["thresholds"]
-    lines += ["", f"thresholds on {th['date']} (P{th['percentile']:g} of ice-covered grid points; a route uses "
-              "the same rule over its corridor's cells):"]
+    lines += [
+        "",
+        f"thresholds on {th['date']} (P{th['percentile']:g} of ice-covered grid points; a route uses "
+        "the same rule over its corridor's cells):",
+    ]
     lines += [f"  {line}" for line in th["lines"]]
     if info["warnings"]:
         lines += ["", "warnings:"] + [f"  - {w}" for w in info["warnings"]]
@@ -76,19 +83,26 @@ def cmd_inspect(args: argparse.Namespace) -> int:
     return 0
 
 
-def file_thresholds(path: str, *, var_map: str | None, group: str | None, percentile: float,
-                    date: str | None) -> dict[str, Any]:
+def file_thresholds(
+    path: str, *, var_map: str | None, group: str | None, percentile: float, date: str | None
+) -> dict[str, Any]:
     """Warning thresholds derived from one day of a file's grid points (as costs.derive_thresholds)."""
+    from arctic_core.data import icedata
+    from arctic_core.routing import costs
+
     ice = icedata.open_ice_dataset(path, var_map=var_map, group=group)
     day = ice.day_index(date)
     values = {name: ice.ds[name].isel(time=day).values.ravel() for name in costs.PENALTY_VARS if name in ice.ds}
-    th = costs.derive_thresholds(values, percentile=percentile, conc_direction=ConcDirection.HIGH,
-                                 missing=frozenset(ice.missing))
+    th = costs.derive_thresholds(
+        values, percentile=percentile, conc_direction=ConcDirection.HIGH, missing=frozenset(ice.missing)
+    )
     return {"date": str(ice.dates[day]), "percentile": percentile, "lines": th.lines(), "by_var": th.to_dict()}
 
 
 def cmd_fetch_cmems(args: argparse.Namespace) -> int:
     """Download CMEMS daily sea-ice fields (or print the request with --dry-run)."""
+    from arctic_core.data import cmems
+
     request = cmems.build_subset_request(cmems.parse_bbox(args.bbox), args.start, args.end, output=args.out)
     if args.dry_run:
         _out(json.dumps(request, indent=2))
@@ -100,32 +114,50 @@ def cmd_fetch_cmems(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> argparse.ArgumentParser:
     """Add the ``data`` command group to the main parser's sub-parsers."""
-    data = subparsers.add_parser("data", help="sea-ice data: synthetic scenario, inspect a file, fetch CMEMS",
-                                 description="Sea-ice data files: make, inspect, download.")
+    data = subparsers.add_parser(
+        "data",
+        help="sea-ice data: synthetic scenario, inspect a file, fetch CMEMS",
+        description="Sea-ice data files: make, inspect, download.",
+    )
     sub = data.add_subparsers(dest="data_command", metavar="{synth,inspect,fetch-cmems}", required=True)
 
     p = sub.add_parser("synth", help="write the default synthetic scenario (CMEMS layout)")
-    p.add_argument("--out", type=Path, default=None,
-                   help="output .nc file (default: the cached scenario in $ARCTIC_ROUTE_CACHE "
-                        "or ~/.cache/arctic-route)")
+    p.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="output .nc file (default: the cached scenario in $ARCTIC_ROUTE_CACHE or ~/.cache/arctic-route)",
+    )
     p.add_argument("--days", type=int, default=5, help="number of daily steps (default 5)")
     p.add_argument("--grid-deg", type=float, default=0.25, help="grid spacing in degrees (default 0.25)")
     p.set_defaults(func=cmd_synth)
 
     p = sub.add_parser("inspect", help="show the variables, dates, ranges and missing terms of a NetCDF file")
     p.add_argument("file", type=Path, metavar="FILE.nc")
-    p.add_argument("--var-map", default=None, metavar="FILE=CMEMS,...",
-                   help="map file variables to CMEMS names, e.g. cice=siconc,hice=sithick")
+    p.add_argument(
+        "--var-map",
+        default=None,
+        metavar="FILE=CMEMS,...",
+        help="map file variables to CMEMS names, e.g. cice=siconc,hice=sithick",
+    )
     p.add_argument("--group", default=None, help="NetCDF4 group holding the variables (default: detected)")
-    p.add_argument("--percentile", type=float, default=75.0,
-                   help="percentile of ice-covered values used as warning threshold (default 75)")
+    p.add_argument(
+        "--percentile",
+        type=float,
+        default=75.0,
+        help="percentile of ice-covered values used as warning threshold (default 75)",
+    )
     p.add_argument("--date", default=None, metavar="YYYY-MM-DD", help="day for the thresholds (default: the first)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=cmd_inspect)
 
     p = sub.add_parser("fetch-cmems", help="download CMEMS daily sea-ice fields with copernicusmarine")
-    p.add_argument("--bbox", required=True, metavar="LAT0,LAT1,LON0,LON1",
-                   help="box; LON1 < LON0 or LON1 > 180 crosses the antimeridian (e.g. 60,85,20,195)")
+    p.add_argument(
+        "--bbox",
+        required=True,
+        metavar="LAT0,LAT1,LON0,LON1",
+        help="box; LON1 < LON0 or LON1 > 180 crosses the antimeridian (e.g. 60,85,20,195)",
+    )
     p.add_argument("--start", required=True, metavar="YYYY-MM-DD")
     p.add_argument("--end", required=True, metavar="YYYY-MM-DD")
     p.add_argument("--out", required=True, type=Path, metavar="FILE.nc")

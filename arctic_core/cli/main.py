@@ -39,6 +39,7 @@ def build_parser() -> argparse.ArgumentParser:
         mod.register(sub)
     return p
 
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script."""
     parser = build_parser()

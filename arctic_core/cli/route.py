@@ -40,8 +40,10 @@ def cmd_route(args: argparse.Namespace) -> int:
         f"{summary['solver']}: {summary['status']}, objective {m.objective:.4f}, {m.selected_nodes} cells, "
         f"{m.km:.1f} km, zigzag {m.zigzag_pct:.2f}% (sum {m.zigzag_sum:.3f}), CO2 {m.co2_kg:,.0f} kg"
     )
-    print(f"build {summary['build_seconds']:.3f} s, solve {summary['solve_seconds']:.4f} s"
-          + (f", gap {100 * summary['gap']:.4g}%" if summary["gap"] is not None else ""))
+    print(
+        f"build {summary['build_seconds']:.3f} s, solve {summary['solve_seconds']:.4f} s"
+        + (f", gap {100 * summary['gap']:.4g}%" if summary["gap"] is not None else "")
+    )
     for note in summary["notes"]:
         print(f"note: {note}")
     if args.out:
@@ -91,15 +93,16 @@ def cmd_weights(args: argparse.Namespace) -> int:
     return 0
 
 
-
 def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Add the commands of this module to the main parser's sub-parsers."""
     r = sub.add_parser("route", help="compute a route", description="Compute one route and report its metrics.")
     add_instance_options(r)
-    r.add_argument("--solver", default="exact", help="back end: exact (default), cqm-local, dwave-hybrid, gurobi, "
-                   "cplex, scip")
-    r.add_argument("--time-limit", type=float, default=None, metavar="S",
-                   help="budget of back ends that take one (default 30)")
+    r.add_argument(
+        "--solver", default="exact", help="back end: exact (default), cqm-local, dwave-hybrid, gurobi, cplex, scip"
+    )
+    r.add_argument(
+        "--time-limit", type=float, default=None, metavar="S", help="budget of back ends that take one (default 30)"
+    )
     r.add_argument("--out", default=None, metavar="FILE.geojson", help="write the route as GeoJSON")
     r.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     r.set_defaults(func=cmd_route)

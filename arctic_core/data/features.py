@@ -15,6 +15,7 @@ import datetime as dt
 import itertools
 import logging
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import h3
 import h3.api.basic_int as h3i
@@ -24,9 +25,12 @@ from scipy.spatial import cKDTree
 
 from arctic_core._types import FloatArray, IntArray
 from arctic_core.config import EARTH_RADIUS_KM
-from arctic_core.data.icedata import CANONICAL, IceData
+from arctic_core.data.variables import CANONICAL
 from arctic_core.errors import DataError, InvalidInputError
 from arctic_core.geo import to_xyz
+
+if TYPE_CHECKING:
+    from arctic_core.data.icedata import IceData
 
 log = logging.getLogger(__name__)
 

@@ -21,6 +21,7 @@ import numpy.typing as npt
 import xarray as xr
 
 from arctic_core._types import FloatArray
+from arctic_core.data.variables import CANONICAL
 from arctic_core.errors import DataError, InvalidInputError
 
 log = logging.getLogger(__name__)
@@ -29,7 +30,6 @@ log = logging.getLogger(__name__)
 ENGINE = "netcdf4"
 
 #: Canonical variable names, in the order every later stage uses.
-CANONICAL: tuple[str, ...] = ("thickness_m", "age_yr", "conc_frac", "snow_m", "drift_u_ms", "drift_v_ms")
 
 #: CMEMS GLOBAL_ANALYSISFORECAST_PHY_001_024 name -> canonical name.
 CMEMS_TO_CANONICAL: dict[str, str] = {

@@ -19,14 +19,17 @@ import datetime as dt
 import logging
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
-import xarray as xr
 
 from arctic_core._paths import cache_dir
 from arctic_core._types import FloatArray
 from arctic_core.errors import InvalidInputError
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 log = logging.getLogger(__name__)
 
@@ -135,6 +138,8 @@ def to_cmems_dataset(lat: FloatArray, lng: FloatArray, fields: dict[str, FloatAr
                      dates: list[dt.date], attrs: dict[str, str | int | float]) -> xr.Dataset:
     """Wrap fields ``(time, latitude, longitude)`` in the exact CMEMS file layout."""
     time = np.array([np.datetime64(d.isoformat(), "ns") for d in dates])
+    import xarray as xr
+
     ds = xr.Dataset(
         {name: (("time", "latitude", "longitude"), np.asarray(fields[name], dtype=np.float32), CMEMS_ATTRS[name])
          for name in CMEMS_VARS if name in fields},

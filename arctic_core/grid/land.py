@@ -199,15 +199,6 @@ def land_outlines() -> LandIndex:
     return _load("outlines")
 
 
-def ensure_land_cache() -> Path:
-    """Build the land cache now if it is missing (the one-off 20-40 s step); returns the cache dir."""
-    if not (_pieces_path().exists() and _outlines_path().exists()):
-        land_pieces.cache_clear()
-        land_outlines.cache_clear()
-        _load("pieces")
-    return cache_dir()
-
-
 # ---------------------------------------------------------------------------------------------
 # land-touching cells
 
@@ -394,3 +385,21 @@ def write_land_asset(path: Path | str | None = None, *, tolerance_deg: float = 0
     logger.info("wrote %s (%d features, %.0f kB, sha1 %s)", target, len(fc["features"]), len(text) / 1024,
                 hashlib.sha1(text.encode()).hexdigest()[:8])
     return target
+
+
+#: File name of the offline land layer inside the package data (``arctic_core/assets``).
+LAND_LAYER_ASSET = "land_arctic.geojson"
+
+
+def offline_land_geojson() -> dict[str, Any]:
+    """The shipped offline land layer (simplified GSHHG land >= 55°N) as a GeoJSON FeatureCollection.
+
+    Read from the package data, so it needs neither the landmask nor a network; raises
+    :class:`InvalidInputError` naming the file if the installation lacks it.
+    """
+    path = assets_dir() / LAND_LAYER_ASSET
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        msg = f"the offline land layer {path} is missing or unreadable ({exc}); reinstall the package"
+        raise InvalidInputError(msg) from exc

@@ -12,10 +12,9 @@ import numpy.typing as npt
 from arctic_core import geo
 from arctic_core._types import FloatArray, IntArray
 from arctic_core.config import EARTH_RADIUS_KM, ConcDirection, Weights
+from arctic_core.data.variables import AGE, CONC, DRIFT_U, DRIFT_V, SNOW, THICK
 from arctic_core.grid import graph
 
-#: Canonical variable names (features.py order) used by the cost model.
-THICK, AGE, CONC, SNOW, DRIFT_U, DRIFT_V = "thickness_m", "age_yr", "conc_frac", "snow_m", "drift_u_ms", "drift_v_ms"
 PENALTY_VARS = (THICK, AGE, CONC, SNOW)
 
 
@@ -235,22 +234,6 @@ def arc_costs(
         "drift_against_ms": against,
     }
     return ArcCosts(terms=terms, penalties=pens, total=total, thresholds=thresholds)
-
-
-def axis_bearing_rad(
-    lat: FloatArray, lng: FloatArray, lat_s: float, lng_s: float, lat_g: float, lng_g: float
-) -> FloatArray:
-    """Bearing (radians) at each point of the direction parallel to the start->goal great circle."""
-    s, g = geo.to_xyz(lat_s, lng_s), geo.to_xyz(lat_g, lng_g)
-    n = np.cross(s, g)
-    if np.linalg.norm(n) < 1e-12:  # start and goal (anti)podal: fall back to the bearing to the goal
-        return geo.initial_bearing_rad(lat, lng, lat_g, lng_g)
-    p = geo.to_xyz(lat, lng)
-    t = np.cross(n, p)
-    phi, lam = np.radians(lat), np.radians(lng)
-    east = np.stack([-np.sin(lam), np.cos(lam), np.zeros_like(lam)], axis=-1)
-    north = np.stack([-np.sin(phi) * np.cos(lam), -np.sin(phi) * np.sin(lam), np.cos(phi)], axis=-1)
-    return np.arctan2(np.sum(t * east, axis=-1), np.sum(t * north, axis=-1))
 
 
 def turn_weights(turn_cos: FloatArray, weights: Weights) -> FloatArray:

@@ -42,9 +42,8 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
-import dimod
 import numpy as np
 import numpy.typing as npt
 
@@ -52,6 +51,9 @@ from arctic_core import geo
 from arctic_core._types import FloatArray, IntArray
 from arctic_core.errors import InvalidInputError
 from arctic_core.routing.problem import RoutingProblem
+
+if TYPE_CHECKING:
+    import dimod
 
 #: The paper's reported sizes (SPEC "Paper figures"): nodes, quadratic terms.
 PAPER_SIZES = {"small": (2045, 5596), "medium": (5130, 14234), "large": (7884, 21959)}
@@ -259,6 +261,7 @@ def build_cqm(
     cycle_cuts
         Add MTZ cuts against detached cycles; ``None`` = only when the L_min term is active.
     """
+    import dimod
     t0 = time.perf_counter()
     P = problem
     if flow_vartype not in ("REAL", "BINARY", "NONE"):
@@ -373,6 +376,7 @@ def _add_objective(
     cqm: dimod.ConstrainedQuadraticModel, P: RoutingProblem, arcs: IntArray, turns: IntArray, x_labels: list[str]
 ) -> list[str]:
     """sum c x + sum omega x_a x_b (+ W_len slack^2 terms); returns the slack labels created."""
+    import dimod
     row = _local(arcs, P.turn_a[turns])
     col = _local(arcs, P.turn_b[turns])
     bqm = dimod.BinaryQuadraticModel.from_numpy_vectors(
@@ -393,6 +397,7 @@ def _add_objective(
 
 
 def _add_flow_variables(cqm: dimod.ConstrainedQuadraticModel, f_labels: list[str], vartype: str) -> None:
+    import dimod
     if vartype == "REAL":
         cqm.add_variables(dimod.REAL, f_labels, lower_bound=0.0, upper_bound=1.0)
     else:
@@ -482,6 +487,7 @@ def _add_cycle_cuts(
     cqm: dimod.ConstrainedQuadraticModel, P: RoutingProblem, arcs: IntArray, nodes: IntArray, x_labels: list[str]
 ) -> int:
     """mtz[u,v]: pos[v] - pos[u] - M x >= 1 - M for arcs not entering s (M = number of nodes)."""
+    import dimod
     M = float(len(nodes))
     for n in nodes.tolist():
         cqm.add_variable(dimod.INTEGER, f"pos[{n}]", lower_bound=0, upper_bound=len(nodes) - 1)

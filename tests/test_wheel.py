@@ -1,0 +1,74 @@
+"""The wheel is the product: built, installed outside the checkout, it routes a preset and draws land from its data."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+PROBE = """
+import json, sys
+import arctic_core
+from arctic_core import pipeline, viz
+from arctic_core.grid import land
+built = pipeline.build_problem(pipeline.RouteRequest(preset="small", res=5))
+out = pipeline.solve_problem(built, "exact")
+fc = land.offline_land_geojson()
+records = viz.land_records(viz.clip_land(fc, (65.0, 80.0, 20.0, 80.0)))
+print(json.dumps({
+    "file": arctic_core.__file__,
+    "status": out.summary()["status"],
+    "km": out.metrics.km,
+    "landmask_loaded": "roaring_landmask" in sys.modules,
+    "land_features": len(fc["features"]),
+    "land_records": len(records["features"]),
+}))
+"""
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("wheel")
+    proc = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(out), str(ROOT)],
+        capture_output=True, text=True, timeout=600, check=False,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    (whl,) = out.glob("arctic_route_planner-*.whl")
+    return whl
+
+
+def test_wheel_carries_the_package_data(wheel: Path) -> None:
+    names = set(zipfile.ZipFile(wheel).namelist())
+    assert "arctic_core/assets/land_arctic.geojson" in names
+    assert {f"arctic_core/assets/sea_cells/{p}_r{r}.npz" for p in ("nsr", "small", "medium", "large")
+            for r in (5, 6)} <= names
+    assert "arctic_core/experiments/cli.py" in names  # the paper-experiment suite ships too
+    assert not any(n.startswith(("tests/", "benchmarks/", "pages/", "ui/")) for n in names)
+
+
+def test_installed_wheel_routes_from_shipped_cells_outside_the_checkout(wheel: Path, tmp_path: Path) -> None:
+    target = tmp_path / "site"
+    proc = subprocess.run(
+        [sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheel)],
+        capture_output=True, text=True, timeout=600, check=False,
+    )
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+    env = {**os.environ, "PYTHONPATH": str(target), "ARCTIC_ROUTE_CACHE": str(tmp_path / "cache")}
+    run = subprocess.run([sys.executable, "-c", PROBE], cwd=work, env=env, capture_output=True, text=True,
+                         timeout=600, check=False)
+    assert run.returncode == 0, run.stderr[-3000:]
+    got = json.loads(run.stdout.strip().splitlines()[-1])
+    assert Path(got["file"]).is_relative_to(target), got["file"]
+    assert got["status"] == "optimal" and got["km"] > 100
+    assert got["landmask_loaded"] is False
+    assert got["land_features"] > 10 and got["land_records"] > 0
