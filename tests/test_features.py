@@ -170,3 +170,22 @@ def test_real_topaz_laptev() -> None:
     assert 0.5 < np.median(d["conc_frac"]) <= 1.0  # January: the Laptev Sea is ice-covered
     assert d["age_yr"].max() == 0 and "age_yr" in f.missing
     assert any("hsnow" in w for w in f.warnings)
+
+
+def test_nan_land_of_the_product_is_not_filled_from_far_points(tmp_path: Path) -> None:
+    """A NaN block (the product's land mask) inside the grid: cells under it are flagged no_data, not silently filled."""
+    ds = make_ice_dataset(3, (41, 81), "open_water", bbox=(70.0, 75.0, 30.0, 50.0), days=1)
+    thick = ds["sithick"].values
+    thick[:, 10:30, 20:60] = np.nan  # 2.5 deg x 10 deg of "land" in the product
+    for name in ("siconc", "siage", "sisnthick", "usi", "vsi"):
+        if name in ds:
+            ds[name].values[:, 10:30, 20:60] = np.nan
+    ds.to_netcdf(tmp_path / "land.nc", engine="netcdf4")
+    ice = open_ice_dataset(tmp_path / "land.nc")
+    inner = h3i.latlng_to_cell(72.5, 40.0, 5)  # middle of the NaN block, > 100 km from valid points
+    edge = h3i.latlng_to_cell(70.1, 40.0, 5)  # in valid data
+    f = map_features(ice, np.array(sorted([inner, edge]), dtype=np.uint64))
+    i_inner = int(np.searchsorted(f.cells, np.uint64(inner)))
+    assert f.fill_radius_km < 30  # 0.25 deg grid: two spacings ~ 20 km
+    assert bool(f.no_data[i_inner]) and f.n_no_data == 1
+    assert any("no valid data point within" in w for w in f.warnings)

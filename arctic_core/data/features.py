@@ -35,8 +35,10 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 
-#: A cell filled from a grid point farther than this gets a warning (the data do not cover it).
-FAR_FILL_KM = 100.0
+#: A cell with no grid point of its own takes the nearest valid point's value only within this many
+#: grid spacings of the product; farther cells are counted and flagged as ``no_data`` (see
+#: :func:`map_features`). A NaN inside the product's grid is the product's land / no-data mask.
+FILL_SPACINGS = 2.0
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -59,6 +61,13 @@ class CellFeatures:
     n_points_per_cell: IntArray
     filled_from_nearest: int
     max_fill_km: float = 0.0
+    no_data: npt.NDArray[np.bool_] | None = None  # cells with no valid point within the fill radius
+    fill_radius_km: float = 0.0
+
+    @property
+    def n_no_data(self) -> int:
+        """Number of cells flagged as having no valid data point within the fill radius."""
+        return 0 if self.no_data is None else int(self.no_data.sum())
 
     def day(self, i: int = 0) -> dict[str, FloatArray]:
         """Canonical name -> ``[n_cells]`` values of day ``i`` (negative indices allowed)."""
@@ -170,29 +179,54 @@ def map_features(ice: IceData, cells: npt.ArrayLike) -> CellFeatures:
                 need_fill |= empty
                 fill_jobs.append((k, t, empty, arr[t]))
 
-    max_fill_km = 0.0
+    fill_km = np.zeros(n_cells, dtype=np.float64)
+    radius_km = FILL_SPACINGS * grid_spacing_km(lat_all[near] if near.size else lat_all,
+                                                 lng_all[near] if near.size else lng_all)
     if fill_jobs:
-        max_fill_km = _fill_nearest(values, fill_jobs, cent, lat_all, lng_all, near, coord_ok)
-        if max_fill_km > FAR_FILL_KM:
-            warns.append(f"some cells take values from grid points up to {max_fill_km:.0f} km away: "
-                         f"the data barely cover them")
-        log.debug("filled %d cells from nearest points (max %.1f km)", need_fill.sum(), max_fill_km)
+        fill_km = _fill_nearest(values, fill_jobs, cent, lat_all, lng_all, near, coord_ok)
+        log.debug("filled %d cells from nearest points (max %.1f km)", need_fill.sum(), fill_km.max())
+    no_data = fill_km > radius_km
+    if no_data.any():
+        warns.append(
+            f"{int(no_data.sum()):,} sea cells have no valid data point within {radius_km:.0f} km "
+            f"({FILL_SPACINGS:g} grid spacings; NaN in the product is its land/no-data mask): they take the "
+            f"nearest valid value, up to {fill_km.max():.0f} km away (flagged no_data in `grid --features`)"
+        )
     return CellFeatures(cells=cells_u, variables=CANONICAL, values=values, dates=tuple(ice.dates),
                         missing=frozenset(ice.missing), warnings=tuple(warns), n_points_per_cell=n_points,
-                        filled_from_nearest=int(need_fill.sum()), max_fill_km=float(max_fill_km))
+                        filled_from_nearest=int(need_fill.sum()), max_fill_km=float(fill_km.max(initial=0.0)),
+                        no_data=no_data, fill_radius_km=float(radius_km))
+
+
+def grid_spacing_km(lat: FloatArray, lng: FloatArray, *, sample: int = 2000) -> float:
+    """Typical spacing (km) of a product's grid: the median distance from a point to its nearest other point.
+
+    Zero when there are fewer than two points. Computed on an evenly strided sample of the points (a regular or curvilinear grid has one
+    spacing locally; the median is robust to the pole rows of a lat/lon grid).
+    """
+    ok = np.isfinite(lat) & np.isfinite(lng)
+    la, lo = lat[ok], lng[ok]
+    if la.size < 2:  # no spacing to speak of: every fill from another point counts as far
+        return 0.0
+    xyz = to_xyz(la, lo)
+    tree = cKDTree(xyz)
+    probe = xyz[:: max(1, la.size // sample)]
+    dist, _ = tree.query(probe, k=2)
+    chord = float(np.median(dist[:, 1]))
+    return 2.0 * EARTH_RADIUS_KM * float(np.arcsin(min(1.0, chord / 2.0)))
 
 
 def _fill_nearest(values: FloatArray, jobs: list[tuple[int, int, npt.NDArray[np.bool_], FloatArray]],
                   cent: FloatArray, lat_all: FloatArray, lng_all: FloatArray, near: IntArray,
-                  coord_ok: npt.NDArray[np.bool_]) -> float:
-    """Fill ``values[empty, k, t]`` from the nearest valid grid point; return the max distance (km).
+                  coord_ok: npt.NDArray[np.bool_]) -> FloatArray:
+    """Fill ``values[empty, k, t]`` from the nearest valid grid point; return each cell's largest fill distance (km).
 
     One KD-tree per distinct validity mask (usually one: the land mask). Candidates are the
     points near the cells; if none of those is valid, every point of the grid.
     """
     trees: dict[bytes, tuple[cKDTree, IntArray]] = {}
     answers: dict[tuple[bytes, bytes], IntArray] = {}
-    max_chord = 0.0
+    chord = np.zeros(len(cent), dtype=np.float64)
     for k, t, empty, grid in jobs:
         for cand in (near, None):
             idx = np.flatnonzero(coord_ok) if cand is None else cand
@@ -210,14 +244,14 @@ def _fill_nearest(values: FloatArray, jobs: list[tuple[int, int, npt.NDArray[np.
             tree, valid_idx = trees[key]
             dist, j = tree.query(to_xyz(cent[empty, 0], cent[empty, 1]))
             answers[qkey] = valid_idx[j]
-            max_chord = max(max_chord, float(np.max(dist)))
+            chord[empty] = np.maximum(chord[empty], dist)
         values[empty, k, t] = grid[answers[qkey]]
-    return 2.0 * EARTH_RADIUS_KM * float(np.arcsin(min(1.0, max_chord / 2.0)))
+    return 2.0 * EARTH_RADIUS_KM * np.arcsin(np.minimum(1.0, chord / 2.0))
 
 
 # ----------------------------------------------------------------------------- on-disk cache
 #: Bump when map_features changes what it computes, so stale cached features are not reused.
-FEATURES_CACHE_VERSION = 1
+FEATURES_CACHE_VERSION = 2
 
 
 def save_features(F: CellFeatures, path: str | Path) -> Path:
@@ -234,10 +268,12 @@ def save_features(F: CellFeatures, path: str | Path) -> Path:
         "warnings": list(F.warnings),
         "filled_from_nearest": int(F.filled_from_nearest),
         "max_fill_km": float(F.max_fill_km),
+        "fill_radius_km": float(F.fill_radius_km),
     }
     tmp = p.with_name(p.name + ".tmp.npz")
+    no_data = np.zeros(len(F.cells), dtype=bool) if F.no_data is None else F.no_data
     np.savez_compressed(tmp, cells=F.cells, values=F.values, n_points_per_cell=F.n_points_per_cell,
-                        meta=np.array(json.dumps(meta)))
+                        no_data=no_data, meta=np.array(json.dumps(meta)))
     tmp.replace(p)
     return p
 
@@ -264,6 +300,8 @@ def load_features(path: str | Path, cells: npt.ArrayLike) -> CellFeatures | None
                 n_points_per_cell=z["n_points_per_cell"].astype(np.int64),
                 filled_from_nearest=int(meta["filled_from_nearest"]),
                 max_fill_km=float(meta["max_fill_km"]),
+                no_data=z["no_data"].astype(bool),
+                fill_radius_km=float(meta["fill_radius_km"]),
             )
     except (OSError, ValueError, KeyError):  # a damaged cache file is recomputed, never fatal
         log.warning("ignoring unreadable features cache %s", p)
