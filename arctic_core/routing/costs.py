@@ -34,6 +34,7 @@ class Threshold:
     direction: str  # "above" or "below": which side of warn is penalised
     n_values: int
     active: bool  # False when the variable is missing or has no spread (term off)
+    saturated: bool = False  # the percentile reached the observed bound (e.g. concentration clipped at 1)
 
     def describe(self) -> str:
         """One line for users: how the threshold was derived."""
@@ -61,6 +62,19 @@ class Thresholds:
     def lines(self) -> list[str]:
         """Human-readable description, one line per variable."""
         return [t.describe() for t in self.by_var.values()]
+
+    def warnings(self) -> list[str]:
+        """One line per penalty switched off because its percentile threshold saturates, with how to set it."""
+        out = []
+        for t in self.by_var.values():
+            if t.saturated:
+                side = "above" if t.direction == "above" else "below"
+                out.append(
+                    f"the {t.variable} penalty is off: its threshold P{t.percentile:g} = {t.warn:.3g} equals the "
+                    f"observed bound {t.bound:.3g} (values saturate {side} it), so no cell is penalised; lower "
+                    f"the percentile (--weights warn_percentile=50) or set a vessel/ice class (--ice-class)"
+                )
+        return out
 
 
 def derive_thresholds(
@@ -113,7 +127,8 @@ def derive_thresholds(
             warn = float(np.percentile(sel, percentile))
             bound = float(np.max(sel))
             active = bound > warn
-        out[var] = Threshold(var, warn, bound, percentile, "below" if below else "above", len(sel), active)
+        saturated = not active and bool(np.ptp(sel) > 0)
+        out[var] = Threshold(var, warn, bound, percentile, "below" if below else "above", len(sel), active, saturated)
     return Thresholds(out)
 
 

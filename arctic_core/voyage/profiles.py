@@ -1,0 +1,138 @@
+"""Built-in vessel profiles and loading a vessel by name or from a TOML profile file."""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from pathlib import Path
+from typing import Final
+
+from arctic_core._paths import assets_dir
+from arctic_core.errors import InvalidInputError
+from arctic_core.voyage.ice_classes import IceClass
+from arctic_core.voyage.vessel import FuelType, Vessel
+
+#: Folder of the sample vessel TOML files shipped with the package (``example.toml`` documents every key).
+VESSEL_ASSETS_DIR: Final[Path] = assets_dir() / "vessels"
+
+
+def _builtin_profiles() -> dict[str, Vessel]:
+    """The built-in profiles. Every number is an illustrative round figure, not trial or class data."""
+    return {
+        "arc7-lng": Vessel(
+            name="Arc7 LNG carrier (Yamal LNG type)",
+            ice_class=IceClass.PC3,
+            open_water_speed_kn=19.5,
+            design_max_thickness_m=2.1,
+            speed_at_max_thickness_kn=2.0,
+            fuel_type=FuelType.LNG,
+            hotel_fuel_t_per_day=12.0,
+            propulsion_fuel_t_per_day=120.0,
+            ice_fuel_factor=2.0,
+            ice_min_load_frac=0.8,
+            description=(
+                "Illustrative. Russian Arc7 is commonly equated to PC3 (no official equivalence). "
+                "~19.5 kn open water and ~2.1 m level ice at ~2 kn as publicised for the Yamal LNG carriers; "
+                "fuel figures are round guesses for a ~45 MW LNG-fuelled ship."
+            ),
+        ),
+        "ia-super-bulk": Vessel(
+            name="IA Super bulk carrier",
+            ice_class=IceClass.IA_SUPER,
+            open_water_speed_kn=14.0,
+            design_max_thickness_m=0.8,
+            speed_at_max_thickness_kn=2.0,
+            fuel_type=FuelType.HFO,
+            hotel_fuel_t_per_day=2.5,
+            propulsion_fuel_t_per_day=30.0,
+            ice_fuel_factor=1.8,
+            ice_min_load_frac=0.5,
+            description="Illustrative Finnish-Swedish IA Super bulk carrier; numbers are round guesses.",
+        ),
+        "pc5-research": Vessel(
+            name="PC5 research vessel",
+            ice_class=IceClass.PC5,
+            open_water_speed_kn=15.0,
+            design_max_thickness_m=1.2,
+            speed_at_max_thickness_kn=3.0,
+            fuel_type=FuelType.MGO,
+            hotel_fuel_t_per_day=6.0,
+            propulsion_fuel_t_per_day=30.0,
+            ice_fuel_factor=2.0,
+            ice_min_load_frac=0.6,
+            description="Illustrative PC5 research ship (~1.2 m level ice at ~3 kn); numbers are round guesses.",
+        ),
+        "open-water": Vessel(
+            name="Not ice-strengthened cargo ship",
+            ice_class=IceClass.NONE,
+            open_water_speed_kn=14.0,
+            design_max_thickness_m=0.1,
+            speed_at_max_thickness_kn=4.0,
+            max_conc_frac=0.3,
+            fuel_type=FuelType.HFO,
+            hotel_fuel_t_per_day=2.0,
+            propulsion_fuel_t_per_day=22.0,
+            description="Illustrative open-water ship: only thin new ice in open drift; numbers are round guesses.",
+        ),
+    }
+
+
+_BUILTINS: Final[dict[str, Vessel]] = _builtin_profiles()
+
+
+def builtin_vessels() -> dict[str, Vessel]:
+    """The built-in vessel profiles by name (a new dict; the profiles themselves are immutable).
+
+    Returns
+    -------
+    dict of str to Vessel
+        ``arc7-lng``, ``ia-super-bulk``, ``pc5-research`` and ``open-water``.
+    """
+    return dict(_BUILTINS)
+
+
+def load_vessel(path_or_name: str | os.PathLike[str]) -> Vessel:
+    """Load a vessel: a built-in profile name or a TOML file with the :class:`Vessel` fields as keys.
+
+    The TOML file is flat (top-level ``key = value`` pairs); see ``assets/vessels/example.toml`` for
+    every key, its unit and range.
+
+    Parameters
+    ----------
+    path_or_name : str or os.PathLike
+        A built-in name (case-insensitive, see :func:`builtin_vessels`) or the path of a TOML file.
+
+    Returns
+    -------
+    Vessel
+
+    Raises
+    ------
+    InvalidInputError
+        If the name is neither built in nor an existing file, the file is not valid TOML, or a key
+        is unknown, missing or out of range (the message names the file and the key).
+    """
+    if isinstance(path_or_name, str) and path_or_name.strip().lower() in _BUILTINS:
+        return _BUILTINS[path_or_name.strip().lower()]
+    if not isinstance(path_or_name, str | os.PathLike):
+        msg = f"path_or_name must be a built-in vessel name or a TOML path; got {path_or_name!r}."
+        raise InvalidInputError(msg)
+    path = Path(path_or_name)
+    names = ", ".join(_BUILTINS)
+    if not path.is_file():
+        msg = f"vessel {str(path_or_name)!r} is neither a built-in profile ({names}) nor an existing TOML file"
+        msg += f" (looked for {path.resolve()})." if path.suffix else "."
+        raise InvalidInputError(msg)
+    try:
+        with path.open("rb") as handle:
+            data = tomllib.load(handle)
+    except tomllib.TOMLDecodeError as exc:
+        msg = f"{path}: not valid TOML: {exc}. See {VESSEL_ASSETS_DIR / 'example.toml'} for the format."
+        raise InvalidInputError(msg) from exc
+    except UnicodeDecodeError as exc:
+        msg = f"{path}: not a UTF-8 text file ({exc}); a vessel file must be UTF-8 TOML."
+        raise InvalidInputError(msg) from exc
+    except OSError as exc:
+        msg = f"{path}: cannot be read: {exc}"
+        raise InvalidInputError(msg) from exc
+    return Vessel.from_dict(data, source=str(path))
