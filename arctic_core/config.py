@@ -74,6 +74,16 @@ WEIGHT_SPECS: tuple[WeightSpec, ...] = (
         "Ice",
         "Weight of ice drift against the direction of travel (m/s, >= 0). 0 = the paper's equation.",
     ),
+    WeightSpec(
+        "W_polaris",
+        10.0,
+        0.0,
+        100.0,
+        0.5,
+        "cost per unit",
+        "Ice",
+        "With an ice class: weight of POLARIS elevated risk, max(0, -RIO)/10 of an arc's worst cell (0..1+).",
+    ),
     WeightSpec("W_dist", 1.0, 0.0, 10.0, 0.05, "cost per km", "Geometry", "Cost per great-circle km of an arc."),
     WeightSpec(
         "W_side",
@@ -153,6 +163,7 @@ class Weights:
     W_conc: float = 0.5
     W_snow: float = 0.25
     K_safety: float = 10.0
+    W_polaris: float = 10.0
     max_thick_m: float = 0.0
     W_drift: float = 0.0
     W_dist: float = 1.0

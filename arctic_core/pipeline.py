@@ -19,9 +19,13 @@ from arctic_core.errors import InvalidInputError
 from arctic_core.grid import aoi as aoi_mod
 from arctic_core.grid import graph
 from arctic_core.routing import assemble, costs
+from arctic_core.routing import ship as ship_mod
 from arctic_core.routing.metrics import RouteMetrics, evaluate_route
 from arctic_core.routing.problem import RoutingProblem
+from arctic_core.routing.sailing import Voyage
+from arctic_core.routing.ship import CellShip, Objective
 from arctic_core.solvers.base import SolveResult
+from arctic_core.voyage.ice_classes import IceClass
 
 log = logging.getLogger(__name__)
 
@@ -53,6 +57,12 @@ class RouteRequest:
     date: str | None = None
     weights: Weights = dataclasses.field(default_factory=Weights)
     snap_km: float = DEFAULT_SNAP_KM
+    vessel: str | None = None  # built-in name or TOML file; None = the default vessel, for timing only
+    ice_class: str | None = None  # POLARIS class; None = the vessel's if one is named, else none (paper model)
+    buffer_rings: int = 0
+    objective: str = "paper"
+    neighbours: int = 6  # 6 (H3 neighbours) or 18 (cells up to two rings away)
+    depart: str | None = None  # YYYY-MM-DDTHH:MM UTC; with a multi-day field the ice changes on the way
 
     def __post_init__(self) -> None:
         if isinstance(self.res, bool) or not isinstance(self.res, int) or not MIN_RES <= self.res <= MAX_RES:
@@ -65,6 +75,12 @@ class RouteRequest:
         if not (math.isfinite(self.snap_km) and self.snap_km > 0):
             msg = f"`snap_km` must be a positive distance in km, got {self.snap_km!r}"
             raise InvalidInputError(msg)
+        if self.neighbours not in (6, 18):
+            msg = f"`neighbours` must be 6 (H3 neighbours) or 18 (cells up to two rings away), got {self.neighbours!r}"
+            raise InvalidInputError(msg)
+        Objective.parse(self.objective)
+        if self.ice_class is not None:
+            IceClass.parse(self.ice_class)
 
 
 def validate_latlng(v: Any, name: str) -> tuple[float, float]:
@@ -124,6 +140,8 @@ class BuiltProblem:
     warnings: tuple[str, ...]
     build_seconds: float
     timings: dict[str, float]
+    ship: CellShip | None = None
+    route_graph: graph.CellGraph | None = None  # the graph routed on (the wider one with 18 neighbours)
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -133,12 +151,13 @@ class RouteOutcome:
     built: BuiltProblem
     result: SolveResult
     metrics: RouteMetrics
+    voyage: Voyage | None = None
 
     def summary(self) -> dict[str, Any]:
         """The `route --json` object."""
         r, m, b = self.result, self.metrics, self.built
         P = b.problem
-        return {
+        out = {
             "solver": r.solver,
             "status": r.status,
             "resolution": b.request.res,
@@ -165,7 +184,12 @@ class RouteOutcome:
             "warnings": list(b.warnings),
             "notes": list(r.notes),
             "repaired_cells": r.repaired_cells,
+            "objective_kind": b.request.objective,
+            "neighbours": b.request.neighbours,
         }
+        if self.voyage is not None:
+            out.update(self.voyage.summary())
+        return out
 
 
 # ---------------------------------------------------------------------------- cached stages
@@ -213,6 +237,24 @@ def sea_graph(aoi: aoi_mod.AOI, res: int) -> graph.CellGraph:
     except OSError as exc:  # a read-only cache only costs time
         log.warning("could not cache the graph in %s: %s", path, exc)
     return G
+
+
+#: The 18-neighbour graph has ~17 onward moves per arc: refuse it where the turn arrays would not fit in memory.
+WIDE_MAX_CELLS = 150_000
+
+
+@functools.lru_cache(maxsize=4)
+def wide_graph(aoi: aoi_mod.AOI, res: int) -> graph.CellGraph:
+    """The AOI's sea cells with arcs to every cell up to two rings away whose crossing cells are all sea."""
+    from arctic_core.grid import sightlines
+
+    G = sea_graph(aoi, res)
+    if G.n_nodes > WIDE_MAX_CELLS:
+        msg = (f"the 18-neighbour graph of {G.n_nodes:,} cells would need ~{G.n_nodes * 300:,} turn pairs "
+               f"(limit {WIDE_MAX_CELLS:,} cells); use --neighbours 6 at res {res}, or a smaller AOI or resolution")
+        raise InvalidInputError(msg)
+    arc_u, arc_v, via_ptr, via = sightlines.merge_arcs(G, sightlines.ring2_arcs(G))
+    return graph.graph_from_arcs(G.cells, G.lat, G.lng, arc_u, arc_v, via=(via_ptr, via))
 
 
 @functools.lru_cache(maxsize=8)
@@ -320,10 +362,34 @@ def build_problem(request: RouteRequest) -> BuiltProblem:
     w = request.weights
     th = costs.derive_thresholds(values, percentile=w.warn_percentile, conc_direction=w.conc_direction,
                                  missing=frozenset(F.missing))
-    P = assemble.graph_to_problem(G, values, start=s.node, goal=g.node, weights=w, thresholds=th,
-                               meta={"aoi": aoi.name, "date": str(F.dates[day]) if len(F.dates) else None})
+    GR = wide_graph(aoi, request.res) if request.neighbours == 18 else G
+    ship = ship_mod.assess_ship(GR, values, vessel=request.vessel, ice_class=request.ice_class,
+                                buffer_rings=request.buffer_rings, missing=frozenset(F.missing))
+    P = assemble.graph_to_problem(GR, values, start=s.node, goal=g.node, weights=w, thresholds=th,
+                                  meta={"aoi": aoi.name, "date": str(F.dates[day]) if len(F.dates) else None},
+                                  ship=ship, objective=request.objective)
     timings["costs"] = time.perf_counter() - t
-    return BuiltProblem(request, aoi, G, F, day, th, P, s, g, tuple(F.warnings), time.perf_counter() - t0, timings)
+    warns = [*F.warnings, *snap_warnings(G, aoi, s, "start"), *snap_warnings(G, aoi, g, "goal"), *th.warnings()]
+    return BuiltProblem(request, aoi, G, F, day, th, P, s, g, tuple(warns), time.perf_counter() - t0, timings,
+                        ship=ship, route_graph=GR)
+
+
+def snap_warnings(G: graph.CellGraph, aoi: aoi_mod.AOI, snap: Snap, role: str) -> list[str]:
+    """Warnings for a point on land (its own cell touches land) or moved more than one cell to the sea."""
+    import h3.api.basic_int as h3i
+
+    lat, lng = snap.requested
+    spacing_km = math.sqrt(3.0) * h3i.average_hexagon_edge_length(G.res, unit="km")
+    own = h3i.latlng_to_cell(lat, lng, G.res)
+    out = []
+    if G.index_of(np.array([own], dtype=np.uint64))[0] < 0 and bool(aoi_mod.contains(aoi, np.array([lat]),
+                                                                                      np.array([lng]))[0]):
+        out.append(f"{role} {lat:.4f},{lng:.4f} lies in a cell that touches land (GSHHG shoreline): it was moved "
+                   f"{snap.distance_km:.1f} km to the nearest sea cell {snap.cell}")
+    elif snap.distance_km > spacing_km:
+        out.append(f"{role} {lat:.4f},{lng:.4f} was snapped {snap.distance_km:.1f} km to the nearest sea cell "
+                   f"{snap.cell}, more than one cell ({spacing_km:.1f} km) away")
+    return out
 
 
 def _day_index(F: Any, date: str | None) -> int:
@@ -344,7 +410,32 @@ def solve_problem(built: BuiltProblem, solver: str = "exact", *, time_limit_s: f
 
     budget = DEFAULT_TIME_LIMIT_S if time_limit_s is None else time_limit_s
     result = solvers.solve(built.problem, solver, time_limit_s=budget, **options)
-    return RouteOutcome(built, result, evaluate_route(built.problem, result.nodes))
+    return RouteOutcome(built, result, evaluate_route(built.problem, result.nodes), voyage_of(built, result.nodes))
+
+
+def voyage_of(built: BuiltProblem, nodes: Any) -> Voyage | None:
+    """Legs, ETAs, fuel and POLARIS figures of a route (None for a route of fewer than two cells)."""
+    from arctic_core.routing import sailing
+
+    if built.ship is None or len(nodes) < 2:
+        return None
+    req, F = built.request, built.features
+    G = built.graph  # the wider graph, when routed on, holds the same cells in the same order
+    values = F.day(built.day)
+    ship_g = built.ship
+    legs = sailing.route_legs(G, np.asarray(nodes, dtype=np.int64), values, ship_g)
+    day0 = F.dates[0] if len(F.dates) else None
+    depart = sailing.parse_depart(req.depart, F.dates[built.day] if len(F.dates) else None)
+    if req.depart is not None and len(F.dates) > 1:  # the ice of the day the ship reaches each cell
+        ships = [ship_mod.assess_ship(G, F.day(d), vessel=req.vessel, ice_class=req.ice_class,
+                                      buffer_rings=req.buffer_rings, missing=frozenset(F.missing))
+                 for d in range(len(F.dates))]
+        days = sailing.day_ships(ships, [F.day(d).get("conc_frac", np.zeros(G.n_nodes)) for d in range(len(F.dates))],
+                                 day0)
+    else:
+        start_day = F.dates[built.day] if len(F.dates) else depart.date()
+        days = sailing.day_ships([ship_g], [values.get("conc_frac", np.zeros(G.n_nodes))], start_day)
+    return sailing.sail(G, legs, days, depart=depart)
 
 
 def plan_route(request: RouteRequest, solver: str = "exact", *, time_limit_s: float | None = None,

@@ -39,6 +39,23 @@ def add_instance_options(p: argparse.ArgumentParser) -> None:
         default=None,
         help="penalise high concentration (default, physical) or low (as printed in the paper)",
     )
+    v = p.add_argument_group("vessel and voyage")
+    v.add_argument("--vessel", default=None, metavar="NAME|FILE.toml",
+                   help="vessel profile: arc7-lng, ia-super-bulk, pc5-research, open-water, or a TOML file "
+                   "(default: arc7-lng, for timing only; see `arctic-route vessels`)")
+    v.add_argument("--ice-class", default=None, metavar="CLASS",
+                   help="POLARIS ice class (PC1..PC7, IA Super, IA, IB, IC, none): cells needing special "
+                   "consideration are closed, elevated risk costs W_polaris (default: the named vessel's class, "
+                   "else none = the paper's model)")
+    v.add_argument("--buffer-rings", type=int, default=0, metavar="K",
+                   help="also close the K rings of cells around closed cells (default 0)")
+    v.add_argument("--objective", choices=["paper", "time", "fuel"], default="paper",
+                   help="minimise the paper's cost (default), sailing hours or fuel of the vessel")
+    v.add_argument("--neighbours", type=int, choices=[6, 18], default=6,
+                   help="arcs to the 6 H3 neighbours (default) or to every cell up to two rings away (18)")
+    v.add_argument("--depart", default=None, metavar="YYYY-MM-DDTHH:MM",
+                   help="departure time (UTC; default: 00:00 of the data day); with a multi-day field each "
+                   "cell is costed with the ice of the time the ship reaches it")
 
 
 def parse_weights(text: str | None, conc_direction: str | None = None) -> Weights:
@@ -76,4 +93,10 @@ def request_from_args(args: argparse.Namespace) -> Any:
         date=args.date,
         weights=parse_weights(args.weights, args.conc_direction),
         snap_km=args.snap_km,
+        vessel=args.vessel,
+        ice_class=args.ice_class,
+        buffer_rings=args.buffer_rings,
+        objective=args.objective,
+        neighbours=args.neighbours,
+        depart=args.depart,
     )

@@ -15,19 +15,15 @@ from arctic_core.errors import InvalidInputError
 def cmd_route(args: argparse.Namespace) -> int:
     """Solve one route and print/write it."""
     from arctic_core import pipeline
-    from arctic_core.io.export import route_feature_collection, write_json
 
+    out_fmt = _out_format(args.out)
     built = pipeline.build_problem(request_from_args(args))
     for w in built.warnings:
         print(f"warning: {w}", file=sys.stderr)
     outcome = pipeline.solve_problem(built, args.solver, time_limit_s=args.time_limit)
     summary = outcome.summary()
     if args.out:
-        P = built.problem
-        nodes = outcome.result.nodes
-        props = {k: v for k, v in summary.items() if k not in ("cells",)}
-        fc = route_feature_collection(P.lat[nodes], P.lng[nodes], summary["cells"], props)
-        write_json(fc, args.out)
+        write_outcome(outcome, summary, args.out, out_fmt)
     if args.json:
         print(json.dumps(summary, default=str))
         return 0
@@ -44,11 +40,85 @@ def cmd_route(args: argparse.Namespace) -> int:
         f"build {summary['build_seconds']:.3f} s, solve {summary['solve_seconds']:.4f} s"
         + (f", gap {100 * summary['gap']:.4g}%" if summary["gap"] is not None else "")
     )
+    if outcome.voyage is not None:
+        for line in voyage_lines(summary):
+            print(line)
     for note in summary["notes"]:
         print(f"note: {note}")
     if args.out:
         print(f"wrote {args.out}")
     return 0
+
+
+def voyage_lines(summary: dict) -> list[str]:
+    """The voyage part of the text output."""
+    pol = summary["polaris"]
+    lines = [
+        f"voyage: {summary['waypoints']} waypoints, {summary['legs_km']:.1f} km of legs, "
+        f"{summary['hours']:.1f} h ({summary['depart']} -> {summary['arrive']}), fuel {summary['fuel_t']:.1f} t, "
+        f"CO2 {summary['co2_t_fuel']:.1f} t from fuel; vessel {summary['vessel']}"
+    ]
+    if pol["ice_class"]:
+        km = ", ".join(f"{k} {v:.1f} km" for k, v in pol["km_by_level"].items())
+        worst = "n/a" if pol["worst_rio"] is None else f"{pol['worst_rio']:.1f}"
+        lines.append(f"POLARIS {pol['ice_class']}: worst RIO {worst}; {km}")
+    return lines
+
+
+ROUTE_FORMATS = (".geojson", ".json", ".rtz", ".gpx", ".csv")
+
+
+def _out_format(out: str | None) -> str | None:
+    """The output format from ``--out``'s extension (checked before any work is done)."""
+    if out is None:
+        return None
+    if not str(out).strip():
+        msg = "--out is empty; give a file name ending in " + ", ".join(ROUTE_FORMATS)
+        raise InvalidInputError(msg)
+    ext = Path(out).suffix.lower()
+    if ext not in ROUTE_FORMATS:
+        msg = f"--out {out!r}: unknown route format {ext or '(no extension)'}; use one of {', '.join(ROUTE_FORMATS)}"
+        raise InvalidInputError(msg)
+    return ext
+
+
+def write_outcome(outcome: object, summary: dict, out: str, fmt: str | None) -> None:
+    """Write a solved route: GeoJSON of the cell route (with its legs), or RTZ / GPX / CSV of its legs."""
+    from arctic_core.io.atomic import atomic_write_text
+    from arctic_core.io.export import route_feature_collection
+    from arctic_core.io.route_files import write_route
+
+    P = outcome.built.problem  # type: ignore[attr-defined]
+    nodes = outcome.result.nodes  # type: ignore[attr-defined]
+    voyage = outcome.voyage  # type: ignore[attr-defined]
+    if fmt in (".geojson", ".json"):
+        props = {k: v for k, v in summary.items() if k not in ("cells", "legs")}
+        fc = route_feature_collection(P.lat[nodes], P.lng[nodes], summary["cells"], props)
+        if voyage is not None:
+            from arctic_core.io.export import line_geometry
+
+            fc["features"].append({"type": "Feature", "geometry": line_geometry(voyage.legs.lat, voyage.legs.lng),
+                                   "properties": {"kind": "legs", "waypoints": summary["legs"]}})
+        atomic_write_text(out, json.dumps(fc, default=str))
+        return
+    if voyage is None:
+        msg = f"--out {out}: the route has no legs to write (a route of fewer than two cells)"
+        raise InvalidInputError(msg)
+    write_route(planned_route(outcome, summary), out)
+
+
+def planned_route(outcome: object, summary: dict) -> object:
+    """The route's legs as a PlannedRoute (waypoints with ETA, leg speed and RIO) for RTZ/GPX/CSV."""
+    from arctic_core.io.route_files import build_planned_route
+
+    v = outcome.voyage  # type: ignore[attr-defined]
+    b = outcome.built  # type: ignore[attr-defined]
+    rio = None if v.ice_class is None else [float(x) for x in v.leg_worst_rio]
+    return build_planned_route(
+        v.legs.lat, v.legs.lng, name=f"{b.aoi.name} {b.start.cell}->{b.goal.cell}", vessel_name=v.vessel,
+        departure=v.depart, speed_kn=[max(float(x), 0.1) for x in v.leg_speed_kn], rio=rio,
+        meta={"objective_kind": summary["objective_kind"], "solver": summary["solver"], "km": summary["km"]},
+    )
 
 
 def cmd_export_problem(args: argparse.Namespace) -> int:
@@ -103,7 +173,10 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     r.add_argument(
         "--time-limit", type=float, default=None, metavar="S", help="budget of back ends that take one (default 30)"
     )
-    r.add_argument("--out", default=None, metavar="FILE.geojson", help="write the route as GeoJSON")
+    r.add_argument("--out", default=None, metavar="FILE",
+                   help="write the route; the format follows the extension: .geojson (cell route and legs), "
+                   ".rtz (IEC 61174 RTZ 1.1 for ECDIS), .gpx, .csv (waypoint, lat, lon, eta, leg_km, "
+                   "leg_speed_kn, rio)")
     r.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     r.set_defaults(func=cmd_route)
 

@@ -52,7 +52,9 @@ class CellGraph:
 
     Arcs are sorted by (arc_u, arc_v); turns (a, b) are every arc a = (i, j) followed by an
     arc b = (j, k) with k != i, sorted by (a, b); ``turn_cos`` is cos(theta) of the turning
-    angle at j from true spherical bearings.
+    angle at j from true spherical bearings. A wider-neighbourhood graph (arcs to cells two
+    rings away) also carries ``via``: CSR ``(via_ptr, via)`` of the cells each arc crosses
+    between its ends (empty for arcs between neighbours); None for the 6-neighbour grid.
     """
 
     cells: CellArray
@@ -65,6 +67,7 @@ class CellGraph:
     turn_b: IntArray
     turn_cos: FloatArray
     geometry: ArcGeometry
+    via: tuple[IntArray, IntArray] | None = None
 
     @property
     def res(self) -> int:
@@ -113,10 +116,18 @@ def build_graph(cells: npt.ArrayLike) -> CellGraph:
     return graph_from_arcs(c, lat, lng, arc_u[order], arc_v[order])
 
 
-def graph_from_arcs(cells: CellArray, lat: FloatArray, lng: FloatArray, arc_u: IntArray, arc_v: IntArray) -> CellGraph:
+def graph_from_arcs(
+    cells: CellArray,
+    lat: FloatArray,
+    lng: FloatArray,
+    arc_u: IntArray,
+    arc_v: IntArray,
+    via: tuple[IntArray, IntArray] | None = None,
+) -> CellGraph:
     """The CellGraph of known cells (sorted), centroids and arcs (sorted by (u, v)): turns, angles, geometry.
 
-    :func:`build_graph` finds the arcs with h3; a graph cached on disk comes back through here.
+    :func:`build_graph` finds the arcs with h3; a graph cached on disk and the wider
+    neighbourhood (:func:`arctic_core.grid.sightlines.merge_arcs`) come back through here.
     """
     arc_u, arc_v = np.asarray(arc_u, dtype=np.int64), np.asarray(arc_v, dtype=np.int64)
     arc_km = geo.haversine_km(lat[arc_u], lng[arc_u], lat[arc_v], lng[arc_v])
@@ -128,7 +139,7 @@ def graph_from_arcs(cells: CellArray, lat: FloatArray, lng: FloatArray, arc_u: I
     depart = geo.initial_bearing_rad(la_u, lo_u, la_v, lo_v)
     tcos = np.cos(depart[turn_b] - arrive[turn_a])
     geometry = arc_geometry(lat, lng, arc_u, arc_v)
-    return CellGraph(cells, lat, lng, arc_u, arc_v, arc_km, turn_a, turn_b, tcos, geometry)
+    return CellGraph(cells, lat, lng, arc_u, arc_v, arc_km, turn_a, turn_b, tcos, geometry, via)
 
 
 def _turn_pairs(n: int, arc_u: IntArray, arc_v: IntArray) -> tuple[IntArray, IntArray]:

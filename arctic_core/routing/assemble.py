@@ -8,10 +8,13 @@ from typing import Any
 import numpy as np
 
 from arctic_core.config import Weights
+from arctic_core.data.variables import CONC, THICK
 from arctic_core.errors import InvalidInputError
 from arctic_core.grid.graph import CellGraph, components
 from arctic_core.routing import costs
+from arctic_core.routing import ship as ship_mod
 from arctic_core.routing.problem import FloatArray, RoutingProblem
+from arctic_core.routing.ship import CellShip, Objective
 
 
 def graph_to_problem(
@@ -23,10 +26,22 @@ def graph_to_problem(
     weights: Weights,
     thresholds: costs.Thresholds,
     meta: dict[str, Any] | None = None,
+    ship: CellShip | None = None,
+    objective: Objective | str = Objective.PAPER,
 ) -> RoutingProblem:
-    """Attach the cost model (arc costs by term, turn weights, length window) to a graph."""
+    """Attach the cost model (arc costs by term, turn weights, length window) to a graph.
+
+    ``objective`` ``paper`` is the paper's cost (plus, with an ice class, ``W_polaris`` times the
+    elevated-risk depth max(0, -RIO)/10 of the arc's worst cell); ``time`` and ``fuel`` make every
+    arc cost its sailing hours / tonnes of fuel for ``ship``'s vessel (turn weights 0). Arcs into
+    cells the ship has closed, and arcs through ice thicker than ``max_thick_m``, are removed.
+    """
     if start == goal:
         msg = "start and goal snap to the same sea cell; choose points farther apart"
+        raise InvalidInputError(msg)
+    obj = Objective.parse(objective)
+    if obj is not Objective.PAPER and ship is None:
+        msg = f"objective {obj.value!r} needs a vessel (speeds and fuel); pass `ship`"
         raise InvalidInputError(msg)
     ac = costs.arc_costs(
         G.lat,
@@ -40,15 +55,44 @@ def graph_to_problem(
         thresholds=thresholds,
         arc_km=G.arc_km,
         geometry=G.geometry,
+        via=G.via,
     )
     tw = costs.turn_weights(G.turn_cos, weights)
-    info: dict[str, Any] = {"weights": weights.to_dict(), "thresholds": thresholds.to_dict(), "res": G.res}
+    info: dict[str, Any] = {"weights": weights.to_dict(), "thresholds": thresholds.to_dict(), "res": G.res,
+                            "objective_kind": obj.value}
     info.update(meta or {})
-    arc_u, arc_v, arc_km, arc_cost, terms = G.arc_u, G.arc_v, G.arc_km, ac.total, dict(ac.terms)
-    turn_a, turn_b = G.turn_a, G.turn_b
+    terms = dict(ac.terms)
+    if ship is not None and ship.polaris is not None:
+        depth = costs.arc_reduce(np.clip(-ship.polaris.rio, 0.0, None) / 10.0, G.arc_u, G.arc_v, G.via)
+        terms["polaris"] = weights.W_polaris * np.nan_to_num(depth)
+    if obj is Objective.PAPER:
+        arc_cost = np.sum(list(terms.values()), axis=0)
+    elif ship is not None:
+        speed = _arc_speed_cells(ship)
+        if obj is Objective.TIME:
+            value = ship_mod.arc_hours(G.arc_u, G.arc_v, G.arc_km, speed)
+        else:
+            conc = np.nan_to_num(np.asarray(cell_values.get(CONC, np.zeros(G.n_nodes)), dtype=np.float64))
+            value = ship_mod.arc_fuel_t(G.arc_u, G.arc_v, G.arc_km, speed, conc, ship.vessel)
+        terms = {obj.value: value}
+        arc_cost = value
+        tw = np.zeros_like(tw)
+    keep = np.ones(len(G.arc_u), dtype=bool)
+    reasons = []
     if weights.max_thick_m > 0:  # the vessel's ice limit closes arcs through thicker ice
-        thick = np.nan_to_num(np.asarray(cell_values.get(costs.THICK, np.zeros(G.n_nodes)), dtype=np.float64))
-        keep = np.maximum(thick[G.arc_u], thick[G.arc_v]) <= weights.max_thick_m
+        thick = np.nan_to_num(np.asarray(cell_values.get(THICK, np.zeros(G.n_nodes)), dtype=np.float64))
+        thick_ok = costs.arc_reduce(thick, G.arc_u, G.arc_v, G.via) <= weights.max_thick_m
+        reasons.append(f"{int((~thick_ok).sum()):,} arcs through ice thicker than max_thick_m = "
+                       f"{weights.max_thick_m:g} m")
+        keep &= thick_ok
+    if ship is not None and ship.closed.any():
+        closed_arc = costs.arc_reduce(ship.closed.astype(np.float64), G.arc_u, G.arc_v, G.via) > 0
+        reasons.append(ship.closed_reason())
+        keep &= ~closed_arc
+    keep &= np.isfinite(arc_cost)
+    arc_u, arc_v, arc_km = G.arc_u, G.arc_v, G.arc_km
+    turn_a, turn_b = G.turn_a, G.turn_b
+    if not keep.all():
         new_id = np.cumsum(keep) - 1
         tkeep = keep[G.turn_a] & keep[G.turn_b]
         arc_u, arc_v, arc_km, arc_cost = G.arc_u[keep], G.arc_v[keep], G.arc_km[keep], arc_cost[keep]
@@ -59,7 +103,14 @@ def graph_to_problem(
             "max_thick_m": weights.max_thick_m,
             "closed_arcs": int((~keep).sum()),
             "connected_without_limit": bool(labels[start] == labels[goal]),
+            "message": (
+                f"the goal is ice-blocked for this vessel: {'; '.join(reasons)} are closed "
+                f"({int((~keep).sum()):,} arcs) and every water path from the start to the goal crosses one; "
+                f"choose a stronger ice class or vessel, fewer --buffer-rings, another day or another goal"
+            ),
         }
+    if ship is not None:
+        info["ship"] = ship.summary()
     return RoutingProblem(
         cells=G.cells,
         lat=G.lat,
@@ -79,3 +130,8 @@ def graph_to_problem(
         arc_terms=terms,
         meta=info,
     )
+
+
+def _arc_speed_cells(ship: CellShip) -> FloatArray:
+    """Per-cell speeds for timing (closed cells 0; their arcs are removed)."""
+    return np.where(ship.closed, 0.0, ship.speed_kn)

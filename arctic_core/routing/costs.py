@@ -172,6 +172,7 @@ def arc_costs(
     thresholds: Thresholds,
     arc_km: FloatArray | None = None,
     geometry: graph.ArcGeometry | None = None,
+    via: tuple[IntArray, IntArray] | None = None,
 ) -> ArcCosts:
     """Edge costs c_ij of SPEC.md for every directed arc.
 
@@ -185,24 +186,25 @@ def arc_costs(
     start->goal great circle (0 along the axis towards the goal, 2 backwards).
     drift_ij: the component (m/s) of the mean ice drift of i and j against the arc
     heading, max(0, -(u sin b + v cos b)). Worst case of the pair for the ice variables:
-    max thickness, age and snow; concentration max (``high``) or min (``paper``).
+    max thickness, age and snow; concentration max (``high``) or min (``paper``). With ``via``
+    (CSR ``(ptr, cells)`` of the cells a wider-neighbourhood arc crosses between its ends) the
+    worst case runs over those cells too.
     """
     w = weights
     vals = {k: np.nan_to_num(np.asarray(v, dtype=np.float64)) for k, v in cell_values.items()}
     zeros_cells = np.zeros(len(lat))
 
     def pair_max(var: str) -> FloatArray:
-        x = vals.get(var, zeros_cells)
-        return np.maximum(x[arc_u], x[arc_v])
+        return arc_reduce(vals.get(var, zeros_cells), arc_u, arc_v, via)
 
     th = thresholds.by_var
     p_thick = penalty(pair_max(THICK), th[THICK])
     p_age = penalty(pair_max(AGE), th[AGE])
     conc = vals.get(CONC, zeros_cells)
     if th[CONC].direction == "below":
-        p_conc = penalty(np.minimum(conc[arc_u], conc[arc_v]), th[CONC])
+        p_conc = penalty(arc_reduce(conc, arc_u, arc_v, via, fn=np.minimum), th[CONC])
     else:
-        p_conc = penalty(np.maximum(conc[arc_u], conc[arc_v]), th[CONC])
+        p_conc = penalty(pair_max(CONC), th[CONC])
     p_snow = penalty(pair_max(SNOW), th[SNOW])
 
     geom = graph.arc_geometry(lat, lng, arc_u, arc_v) if geometry is None else geometry
@@ -249,6 +251,24 @@ def arc_costs(
         "drift_against_ms": against,
     }
     return ArcCosts(terms=terms, penalties=pens, total=total, thresholds=thresholds)
+
+
+def arc_reduce(
+    x: FloatArray,
+    arc_u: IntArray,
+    arc_v: IntArray,
+    via: tuple[IntArray, IntArray] | None = None,
+    *,
+    fn: np.ufunc = np.maximum,
+) -> FloatArray:
+    """Per-arc ``fn`` (max by default) of a cell value over the arc's two ends and its ``via`` cells (CSR)."""
+    out = fn(x[arc_u], x[arc_v])
+    if via is not None:
+        ptr, cells = via
+        has = np.diff(ptr) > 0
+        if has.any():
+            out[has] = fn(out[has], fn.reduceat(x[cells], ptr[:-1][has]))
+    return out
 
 
 def turn_weights(turn_cos: FloatArray, weights: Weights) -> FloatArray:

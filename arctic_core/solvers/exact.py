@@ -313,6 +313,8 @@ def _unreachable_reason(P: RoutingProblem) -> str:
     ls, lg = labels[P.start], labels[P.goal]
     size = np.bincount(labels)
     ice = P.meta.get("ice_limit") or {}
+    if ls != lg and ice.get("connected_without_limit") and ice.get("message"):
+        return str(ice["message"])
     if ls != lg and ice.get("connected_without_limit"):
         return (
             f"the goal is ice-blocked: with the vessel limit max_thick_m = {ice['max_thick_m']:g} m, "
