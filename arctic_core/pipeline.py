@@ -299,7 +299,8 @@ def aoi_bbox(aoi: aoi_mod.AOI, pad_deg: float = 1.0) -> tuple[float, float, floa
     return (max(-90.0, lat0 - pad_deg), min(90.0, lat1 + pad_deg), lng0 - pad_deg, lng1 + pad_deg)
 
 
-def _mtime(path: str | None) -> float | None:
+def file_mtime(path: str | None) -> float | None:
+    """Modification time of a file (part of cache keys); None for no path; an error for a missing file."""
     if not path:
         return None
     p = Path(path)
@@ -337,13 +338,13 @@ def build_problem(request: RouteRequest) -> BuiltProblem:
     """Run stages 1-3 for a request: AOI, sea grid, features, thresholds, costs -> RoutingProblem."""
     t0 = time.perf_counter()
     timings: dict[str, float] = {}
-    aoi = load_aoi(request.preset, request.aoi_path, _mtime(request.aoi_path))
+    aoi = load_aoi(request.preset, request.aoi_path, file_mtime(request.aoi_path))
     timings["aoi"] = time.perf_counter() - t0
     t = time.perf_counter()
     G = sea_graph(aoi, request.res)
     timings["grid"] = time.perf_counter() - t
     t = time.perf_counter()
-    mt = _mtime(request.data_path)
+    mt = file_mtime(request.data_path)
     F = cell_features(aoi, request.res, request.data_path, request.var_map, mt)
     timings["features"] = time.perf_counter() - t
     t = time.perf_counter()
@@ -357,7 +358,7 @@ def build_problem(request: RouteRequest) -> BuiltProblem:
     if s.node == g.node:
         msg = f"start and goal both snap to the same sea cell {s.cell}; choose points farther apart"
         raise InvalidInputError(msg)
-    day = _day_index(F, request.date)
+    day = day_index(F, request.date)
     values = F.day(day)
     w = request.weights
     th = costs.derive_thresholds(values, percentile=w.warn_percentile, conc_direction=w.conc_direction,
@@ -392,7 +393,8 @@ def snap_warnings(G: graph.CellGraph, aoi: aoi_mod.AOI, snap: Snap, role: str) -
     return out
 
 
-def _day_index(F: Any, date: str | None) -> int:
+def day_index(F: Any, date: str | None) -> int:
+    """Index of ``date`` (YYYY-MM-DD) in the features' days (0 when None); a clear error for a missing day."""
     if date is None:
         return 0
     wanted = str(date)

@@ -7,6 +7,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from arctic_core.cli.common import add_instance_options, request_from_args
 from arctic_core.config import WEIGHT_SPECS
 from arctic_core.errors import InvalidInputError
@@ -121,6 +123,64 @@ def planned_route(outcome: object, summary: dict) -> object:
     )
 
 
+def cmd_score(args: argparse.Namespace) -> int:
+    """Score a planner's own route file under the same model and vessel, with the gap to our optimum."""
+    from arctic_core import pipeline
+    from arctic_core.io.route_files import read_route
+    from arctic_core.routing import sailing, scoring
+    from arctic_core.routing.metrics import evaluate_route
+    from arctic_core.solvers.exact import solve_exact
+
+    route = read_route(args.route)
+    wps = route.waypoints
+    if args.start is None:
+        args.start = f"{wps[0].lat},{wps[0].lng}"
+    if args.goal is None:
+        args.goal = f"{wps[-1].lat},{wps[-1].lng}"
+    built = pipeline.build_problem(request_from_args(args))
+    for w in built.warnings:
+        print(f"warning: {w}", file=sys.stderr)
+    G, ship = built.graph, built.ship
+    closed = ship.closed if ship is not None else np.zeros(G.n_nodes, dtype=bool)
+    lat = np.array([w.lat for w in wps])
+    lng = np.array([w.lng for w in wps])
+    scored = scoring.score_waypoints(built.problem, G, closed, built.aoi, lat, lng, tuple(w.name for w in wps))
+    depart = sailing.parse_depart(args.depart, built.features.dates[built.day] if len(built.features.dates) else None)
+    days = sailing.day_ships([ship], [built.features.day(built.day).get("conc_frac", np.zeros(G.n_nodes))],
+                             depart.date())
+    voyage = sailing.sail(G, scored.legs, days, depart=depart)
+    best = solve_exact(built.problem)
+    best_obj = evaluate_route(built.problem, best.nodes).objective
+    summary = {"file": str(args.route), **scoring.score_summary(scored, voyage.summary(),
+                                                                   best_obj if best.optimal else None)}
+    if args.json:
+        print(json.dumps(summary, default=str))
+        return 0
+    gap = "n/a" if summary["gap_pct"] is None else f"{summary['gap_pct']:.2f} %"
+    print(f"{args.route}: {summary['waypoints']} waypoints, {summary['km']:.1f} km of legs, {summary['cells']} cells, "
+          f"objective {summary['objective']:.4f} (our optimum {best_obj:.4f}, gap {gap})")
+    print(f"{summary['hours']:.1f} h ({summary['depart']} -> {summary['arrive']}), fuel {summary['fuel_t']:.1f} t, "
+          f"CO2 {summary['co2_t_fuel']:.1f} t; vessel {summary['vessel']}")
+    pol = summary["polaris"]
+    if pol["ice_class"]:
+        worst = "n/a" if pol["worst_rio"] is None else f"{pol['worst_rio']:.1f}"
+        print(f"POLARIS {pol['ice_class']}: worst RIO {worst}; "
+              + ", ".join(f"{k} {v:.1f} km" for k, v in pol["km_by_level"].items()))
+    return 0
+
+
+def cmd_vessels(args: argparse.Namespace) -> int:
+    """List the built-in vessel profiles."""
+    from arctic_core.voyage.profiles import VESSEL_ASSETS_DIR, builtin_vessels
+
+    del args
+    for key, v in builtin_vessels().items():
+        print(f"{key:14} {v.ice_class.value:9} {v.open_water_speed_kn:5.1f} kn open water, breaks "
+              f"{v.design_max_thickness_m:.2f} m at {v.speed_at_max_thickness_kn:.1f} kn; {v.name}")
+    print(f"profile file template: {VESSEL_ASSETS_DIR / 'example.toml'} (pass the path to --vessel)")
+    return 0
+
+
 def cmd_export_problem(args: argparse.Namespace) -> int:
     """Write the problem JSON (nodes, arcs, turns, start, goal, window)."""
     from arctic_core import pipeline
@@ -133,26 +193,56 @@ def cmd_export_problem(args: argparse.Namespace) -> int:
 
 
 def cmd_grid(args: argparse.Namespace) -> int:
-    """Write the sea cells of an AOI as GeoJSON or Parquet."""
+    """Write the sea cells of an AOI as GeoJSON or Parquet (with ``--features``: per-cell ice and POLARIS values)."""
     from arctic_core import pipeline
     from arctic_core.grid import cells as grid_mod
     from arctic_core.io.export import cells_to_geojson, cells_to_parquet, write_json
 
-    aoi = pipeline.load_aoi(args.preset if args.aoi is None else None, args.aoi, None)
-    if not 3 <= args.res <= 7:
-        msg = f"--res must be 3..7, got {args.res}"
-        raise InvalidInputError(msg)
-    cells = grid_mod.sea_cells(aoi, args.res)
     out = Path(args.out)
-    if out.suffix.lower() == ".parquet":
-        cells_to_parquet(cells, out)
-    elif out.suffix.lower() in (".geojson", ".json"):
-        write_json(cells_to_geojson(cells), out)
-    else:
+    if out.suffix.lower() not in (".parquet", ".geojson", ".json"):
         msg = f"--out must end in .geojson, .json or .parquet, got {out.name}"
         raise InvalidInputError(msg)
-    print(f"wrote {out}: {len(cells)} sea cells of '{aoi.name}' at res {args.res}")
+    if args.ice_class and not args.features:
+        msg = "--ice-class needs --features (it adds ice type, RIO and operating level to the cell features)"
+        raise InvalidInputError(msg)
+    aoi = pipeline.load_aoi(args.preset if args.aoi is None else None, args.aoi, None)
+    if not pipeline.MIN_RES <= args.res <= pipeline.MAX_RES:
+        msg = f"--res must be {pipeline.MIN_RES}..{pipeline.MAX_RES}, got {args.res}"
+        raise InvalidInputError(msg)
+    cells = grid_mod.sea_cells(aoi, args.res)
+    columns = cell_feature_columns(aoi, args) if args.features else None
+    if out.suffix.lower() == ".parquet":
+        cells_to_parquet(cells, out, columns)
+    else:
+        write_json(cells_to_geojson(cells, columns), out)
+    extra = f" with {len(columns)} feature columns" if columns else ""
+    print(f"wrote {out}: {len(cells)} sea cells of '{aoi.name}' at res {args.res}{extra}")
     return 0
+
+
+def cell_feature_columns(aoi: object, args: argparse.Namespace) -> dict[str, np.ndarray]:
+    """Per-cell thickness_m, conc_frac, age_yr, snow_m, drift (and, with a class, ice type, RIO, level)."""
+    from arctic_core import pipeline
+    from arctic_core.data.variables import CANONICAL
+    from arctic_core.routing import ship as ship_mod
+    from arctic_core.voyage.ice_classes import IceType, OperatingLevel
+
+    mt = pipeline.file_mtime(args.data) if args.data else None
+    F = pipeline.cell_features(aoi, args.res, args.data, args.var_map, mt)
+    day = pipeline.day_index(F, args.date)
+    values = F.day(day)
+    cols: dict[str, np.ndarray] = {k: values[k] for k in CANONICAL if k not in F.missing}
+    if F.no_data is not None:
+        cols["no_data"] = F.no_data
+    if args.ice_class:
+        G = pipeline.sea_graph(aoi, args.res)
+        ship = ship_mod.assess_ship(G, values, ice_class=args.ice_class, missing=frozenset(F.missing))
+        pol = ship.polaris
+        if pol is not None:
+            cols["ice_type"] = np.array([IceType(t).label if t >= 0 else "no data" for t in pol.ice_type.tolist()])
+            cols["rio"] = pol.rio
+            cols["operating_level"] = np.array([OperatingLevel(int(v)).label for v in pol.level.tolist()])
+    return cols
 
 
 def cmd_weights(args: argparse.Namespace) -> int:
@@ -180,6 +270,18 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     r.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     r.set_defaults(func=cmd_route)
 
+    sc = sub.add_parser("score", help="score a planner's own route file (RTZ, GPX, GeoJSON, CSV)",
+                        description="Score a route file under the same model and vessel as `route`: km, hours, fuel, "
+                        "worst RIO, objective and the gap to the certified optimum. A route whose legs cross land, "
+                        "leave the AOI or enter cells closed for the vessel is reported, not scored.")
+    sc.add_argument("--route", required=True, metavar="FILE", help="the route file (.rtz, .gpx, .geojson, .csv)")
+    add_instance_options(sc)
+    sc.add_argument("--json", action="store_true", help="print one JSON object instead of text")
+    sc.set_defaults(func=cmd_score)
+
+    vs = sub.add_parser("vessels", help="list the built-in vessel profiles")
+    vs.set_defaults(func=cmd_vessels)
+
     e = sub.add_parser("export-problem", help="write the instance as JSON for other solvers")
     add_instance_options(e)
     e.add_argument("--out", required=True, metavar="P.json")
@@ -190,6 +292,13 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     gp.add_argument("--aoi", default=None, metavar="FILE.geojson")
     gp.add_argument("--res", type=int, default=5, help="H3 resolution 3..7")
     gp.add_argument("--out", required=True, metavar="FILE.geojson|FILE.parquet")
+    gp.add_argument("--features", action="store_true",
+                    help="add per-cell thickness_m, conc_frac, age_yr, snow_m, drift and no_data columns")
+    gp.add_argument("--ice-class", default=None, metavar="CLASS",
+                    help="with --features: also ice type, RIO and POLARIS operating level for this class")
+    gp.add_argument("--data", default=None, metavar="FILE.nc", help="ice data (default: embedded scenario)")
+    gp.add_argument("--var-map", default=None, metavar="NAME=CMEMS_NAME,...")
+    gp.add_argument("--date", default=None, metavar="YYYY-MM-DD", help="day of the data (default: the first)")
     gp.set_defaults(func=cmd_grid)
 
     wp = sub.add_parser("weights", help="list the cost-model weights, defaults and ranges")

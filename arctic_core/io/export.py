@@ -71,11 +71,10 @@ def route_feature_collection(
 
 
 def write_json(obj: Any, path: str | Path) -> Path:
-    """Write JSON (UTF-8) to ``path``, creating parent folders."""
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    p.write_text(json.dumps(obj, indent=1, default=_default))
-    return p
+    """Write JSON (UTF-8) to ``path`` atomically (a failed write leaves an existing file untouched)."""
+    from arctic_core.io.atomic import atomic_write_text
+
+    return atomic_write_text(path, json.dumps(obj, indent=1, default=_default))
 
 
 def _default(o: Any) -> Any:
@@ -125,10 +124,14 @@ def cells_to_geojson(cells: npt.ArrayLike, properties: dict[str, npt.ArrayLike] 
     return {"type": "FeatureCollection", "features": feats}
 
 
-def cells_to_parquet(cells: npt.ArrayLike, path: str | Path) -> Path:
-    """Parquet table of cells: h3 (string), lat, lng (centroid), res."""
+def cells_to_parquet(cells: npt.ArrayLike, path: str | Path, columns: dict[str, npt.ArrayLike] | None = None) -> Path:
+    """Parquet table of cells: h3, lat, lng (centroid), res and any per-cell ``columns``; written atomically."""
+    import io
+
     import h3
     import pandas as pd
+
+    from arctic_core.io.atomic import atomic_write_bytes
 
     c = np.asarray(cells, dtype=np.uint64)
     ll = np.array([h3.cell_to_latlng(h3.int_to_str(int(x))) for x in c]).reshape(-1, 2)
@@ -137,8 +140,8 @@ def cells_to_parquet(cells: npt.ArrayLike, path: str | Path) -> Path:
         "lat": ll[:, 0],
         "lng": geo.wrap_lng(ll[:, 1]),
         "res": [h3.get_resolution(h3.int_to_str(int(x))) for x in c],
+        **{k: np.asarray(v) for k, v in (columns or {}).items()},
     })
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    df.to_parquet(p, index=False)
-    return p
+    buf = io.BytesIO()
+    df.to_parquet(buf, index=False)
+    return atomic_write_bytes(path, buf.getvalue())

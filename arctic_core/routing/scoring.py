@@ -1,0 +1,149 @@
+"""A planner's own route (RTZ, GPX, GeoJSON, CSV) scored under the same model and vessel as ours, with its gap."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import h3.api.basic_int as h3i
+import numpy as np
+
+from arctic_core import geo
+from arctic_core._types import IntArray
+from arctic_core.errors import InvalidInputError
+from arctic_core.grid import aoi as aoi_mod
+from arctic_core.grid.graph import CellGraph
+from arctic_core.grid.sightlines import segment_cells
+from arctic_core.routing.legs import Legs
+from arctic_core.routing.metrics import RouteMetrics, evaluate_route
+from arctic_core.routing.problem import RoutingProblem
+
+#: At most this many offending legs are named in one error.
+MAX_REPORTED = 8
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ScoredRoute:
+    """A route file's waypoints as a cell route of the problem, its legs and its model metrics."""
+
+    nodes: IntArray
+    legs: Legs
+    metrics: RouteMetrics
+    waypoint_names: tuple[str, ...]
+
+
+def route_cells(G: CellGraph, closed: np.ndarray, lat: np.ndarray, lng: np.ndarray,
+                names: tuple[str, ...], aoi: aoi_mod.AOI) -> tuple[list[np.ndarray], list[str]]:
+    """The cells each leg crosses (conservatively) and the problems found: leaving the AOI, land, closed cells."""
+    problems: list[str] = []
+    inside = np.asarray(aoi_mod.contains(aoi, lat, lng), dtype=bool)
+    for i in np.flatnonzero(~inside):
+        d = float(np.min(geo.haversine_km(lat[i], lng[i], G.lat, G.lng)))
+        if d > 25.0:
+            problems.append(f"waypoint {names[i]} ({lat[i]:.4f},{lng[i]:.4f}) lies outside the AOI '{aoi.name}'")
+    crossed = []
+    for i in range(len(lat) - 1):
+        cells = segment_cells(float(lat[i]), float(lng[i]), float(lat[i + 1]), float(lng[i + 1]), G.res)
+        idx = G.index_of(cells)
+        land = cells[idx < 0]
+        if i == 0 or i == len(lat) - 2:  # the end cells of a route may be a port's land-touching cell
+            ends = {h3i.latlng_to_cell(float(lat[0]), float(lng[0]), G.res),
+                    h3i.latlng_to_cell(float(lat[-1]), float(lng[-1]), G.res)}
+            land = np.array([c for c in land if int(c) not in ends], dtype=np.uint64)
+        if len(land):
+            la, lo = h3i.cell_to_latlng(int(land[0]))
+            problems.append(f"leg {names[i]} -> {names[i + 1]} crosses {len(land)} land or off-grid cell(s), "
+                            f"first near {la:.3f},{lo:.3f}")
+        shut = idx[(idx >= 0)]
+        shut = shut[closed[shut]]
+        if len(shut):
+            problems.append(f"leg {names[i]} -> {names[i + 1]} crosses {len(shut)} cell(s) closed for the vessel "
+                            f"(POLARIS special consideration, ice it cannot break, or a buffer ring), first near "
+                            f"{G.lat[shut[0]]:.3f},{G.lng[shut[0]]:.3f}")
+        crossed.append(cells)
+    return crossed, problems
+
+
+def score_waypoints(
+    P: RoutingProblem, G: CellGraph, closed: np.ndarray, aoi: aoi_mod.AOI,
+    lat: np.ndarray, lng: np.ndarray, names: tuple[str, ...],
+) -> ScoredRoute:
+    """Map waypoints to a simple cell route of ``P`` and evaluate it; a clear error for land/closed/outside legs."""
+    lat = np.asarray(lat, dtype=np.float64)
+    lng = np.asarray(geo.wrap_lng(lng), dtype=np.float64)
+    crossed, problems = route_cells(G, closed, lat, lng, names, aoi)
+    if problems:
+        more = len(problems) - MAX_REPORTED
+        text = "; ".join(problems[:MAX_REPORTED]) + (f"; and {more} more" if more > 0 else "")
+        msg = f"the route cannot be scored: {text}; move those waypoints into open water inside the AOI"
+        raise InvalidInputError(msg)
+    path: list[int] = [P.start]
+    for i in range(len(lat) - 1):  # the centre line of each leg: cells whose interior it crosses
+        line = segment_cells(float(lat[i]), float(lng[i]), float(lat[i + 1]), float(lng[i + 1]), G.res, tol_frac=0.0)
+        for node in G.index_of(line):
+            if node >= 0:
+                _extend(path, int(node), G, P)
+    _extend(path, P.goal, G, P)
+    nodes = cut_loops(np.asarray(path, dtype=np.int64))
+    metrics = evaluate_route(P, nodes)
+    ptr = np.concatenate([[0], np.cumsum([len(c) for c in crossed])]).astype(np.int64)
+    leg_km = geo.haversine_km(lat[:-1], lng[:-1], lat[1:], lng[1:])
+    legs = Legs(
+        idx=np.arange(len(lat), dtype=np.int64), lat=lat, lng=lng, leg_km=leg_km, total_km=float(leg_km.sum()),
+        route_km=float(leg_km.sum()), crossed_ptr=ptr,
+        crossed=np.concatenate(crossed).astype(np.uint64) if crossed else np.zeros(0, dtype=np.uint64),
+        n_checked=len(crossed), n_samples=0,
+    )
+    return ScoredRoute(nodes, legs, metrics, names)
+
+
+def _extend(path: list[int], node: int, G: CellGraph, P: RoutingProblem) -> None:
+    """Append ``node`` to ``path``, bridging a gap between non-adjacent cells with H3's straight cell line."""
+    last = path[-1]
+    if node == last:
+        return
+    if _adjacent(P, last, node):
+        path.append(node)
+        return
+    bridge = h3i.grid_path_cells(int(G.cells[last]), int(G.cells[node]))
+    idx = G.index_of(np.asarray(bridge, dtype=np.uint64))
+    if np.any(idx < 0):
+        msg = (f"the route passes between {G.lat[last]:.3f},{G.lng[last]:.3f} and {G.lat[node]:.3f},"
+               f"{G.lng[node]:.3f} where no sea path of neighbouring cells joins them; add a waypoint there")
+        raise InvalidInputError(msg)
+    for k in idx[1:]:
+        if int(k) != path[-1]:
+            path.append(int(k))
+
+
+def _adjacent(P: RoutingProblem, u: int, v: int) -> bool:
+    lo, hi = P.arc_ptr[u], P.arc_ptr[u + 1]
+    return bool(np.any(P.arc_v[lo:hi] == v))
+
+
+def cut_loops(nodes: IntArray) -> IntArray:
+    """Drop every loop of a walk (keep the first visit, skip to the last visit of each cell)."""
+    last = {int(v): i for i, v in enumerate(nodes)}
+    out, i = [], 0
+    while i < len(nodes):
+        v = int(nodes[i])
+        out.append(v)
+        i = last[v] + 1
+    return np.asarray(out, dtype=np.int64)
+
+
+def score_summary(scored: ScoredRoute, voyage_json: dict[str, Any], optimum: float | None) -> dict[str, Any]:
+    """The `score --json` object."""
+    m = scored.metrics
+    gap = None if optimum is None or optimum <= 0 else 100.0 * (m.objective - optimum) / optimum
+    return {
+        "waypoints": len(scored.waypoint_names),
+        "cells": len(scored.nodes),
+        "km": scored.legs.total_km,
+        "cell_route_km": m.km,
+        "objective": m.objective,
+        "objective_terms": m.terms,
+        "optimum": optimum,
+        "gap_pct": gap,
+        **{k: voyage_json[k] for k in ("hours", "fuel_t", "co2_t_fuel", "depart", "arrive", "vessel", "polaris")},
+    }
