@@ -82,15 +82,3 @@ def midpoint(
 ) -> tuple[FloatArray, FloatArray]:
     """Great-circle midpoints (lat, lng) in degrees."""
     return from_xyz(to_xyz(lat1, lng1) + to_xyz(lat2, lng2))
-
-
-def cross_track_km(
-    lat: npt.ArrayLike, lng: npt.ArrayLike, lat_a: float, lng_a: float, lat_b: float, lng_b: float
-) -> FloatArray:
-    """Absolute distance (km) of points from the great circle through A and B."""
-    n = np.cross(to_xyz(lat_a, lng_a), to_xyz(lat_b, lng_b))
-    norm = np.linalg.norm(n)
-    if norm == 0.0:
-        return haversine_km(lat, lng, lat_a, lng_a)
-    s = to_xyz(lat, lng) @ (n / norm)
-    return np.abs(np.arcsin(np.clip(s, -1.0, 1.0))) * EARTH_RADIUS_KM

@@ -152,6 +152,14 @@ class RouteOutcome:
     result: SolveResult
     metrics: RouteMetrics
     voyage: Voyage | None = None
+    optimum: float | None = None  # certified optimum of the same problem (None if not certified)
+
+    @property
+    def gap_pct(self) -> float | None:
+        """Gap of this route's objective to the certified optimum of the same problem, percent."""
+        if self.optimum is None:
+            return None
+        return 100.0 * (self.metrics.objective - self.optimum) / max(abs(self.optimum), 1e-12)
 
     def summary(self) -> dict[str, Any]:
         """The `route --json` object."""
@@ -167,6 +175,8 @@ class RouteOutcome:
             "objective_reported": r.objective_reported,
             "bound": r.bound,
             "gap": r.gap,
+            "gap_pct": self.gap_pct,
+            "certified_optimum": self.optimum,
             "km": m.km,
             "zigzag_sum": m.zigzag_sum,
             "zigzag_pct": m.zigzag_pct,
@@ -412,7 +422,23 @@ def solve_problem(built: BuiltProblem, solver: str = "exact", *, time_limit_s: f
 
     budget = DEFAULT_TIME_LIMIT_S if time_limit_s is None else time_limit_s
     result = solvers.solve(built.problem, solver, time_limit_s=budget, **options)
-    return RouteOutcome(built, result, evaluate_route(built.problem, result.nodes), voyage_of(built, result.nodes))
+    metrics = evaluate_route(built.problem, result.nodes)
+    return RouteOutcome(built, result, metrics, voyage_of(built, result.nodes),
+                        certified_optimum(built.problem, result, metrics))
+
+
+def certified_optimum(P: RoutingProblem, result: SolveResult, metrics: RouteMetrics) -> float | None:
+    """The certified optimum of ``P``: the exact solver's (milliseconds), or this result's own if it is certified."""
+    if result.solver == "exact":
+        return metrics.objective if result.optimal else None
+    from arctic_core.errors import NoRouteError
+    from arctic_core.solvers.exact import solve_exact
+
+    try:
+        best = solve_exact(P)
+    except NoRouteError:
+        return None
+    return evaluate_route(P, best.nodes).objective if best.optimal else None
 
 
 def voyage_of(built: BuiltProblem, nodes: Any) -> Voyage | None:

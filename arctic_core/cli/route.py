@@ -42,6 +42,10 @@ def cmd_route(args: argparse.Namespace) -> int:
         f"build {summary['build_seconds']:.3f} s, solve {summary['solve_seconds']:.4f} s"
         + (f", gap {100 * summary['gap']:.4g}%" if summary["gap"] is not None else "")
     )
+    if summary["gap_pct"] is not None:
+        print(f"gap to the certified optimum {summary['certified_optimum']:.4f}: {summary['gap_pct']:.3f} %")
+    else:
+        print("gap to the certified optimum: n/a (the exact search returned a lower bound only; see notes)")
     if outcome.voyage is not None:
         for line in voyage_lines(summary):
             print(line)
