@@ -153,10 +153,13 @@ class RouteOutcome:
     metrics: RouteMetrics
     voyage: Voyage | None = None
     optimum: float | None = None  # certified optimum of the same problem (None if not certified)
+    time_dependent_optimum: float | None = None  # certified time-dependent optimum this route attains
 
     @property
     def gap_pct(self) -> float | None:
         """Gap of this route's objective to the certified optimum of the same problem, percent."""
+        if self.time_dependent_optimum is not None:
+            return 0.0  # the route is the certified optimum of the time-dependent problem
         if self.optimum is None:
             return None
         return 100.0 * (self.metrics.objective - self.optimum) / max(abs(self.optimum), 1e-12)
@@ -195,6 +198,7 @@ class RouteOutcome:
             "notes": list(r.notes),
             "repaired_cells": r.repaired_cells,
             "objective_kind": b.request.objective,
+            "time_dependent": r.raw.get("time_dependent"),
             "neighbours": b.request.neighbours,
         }
         if self.voyage is not None:
@@ -421,10 +425,49 @@ def solve_problem(built: BuiltProblem, solver: str = "exact", *, time_limit_s: f
     from arctic_core import solvers
 
     budget = DEFAULT_TIME_LIMIT_S if time_limit_s is None else time_limit_s
+    if time_dependent(built) and solver == "exact":
+        return solve_time_dependent(built, time_limit_s=time_limit_s)
     result = solvers.solve(built.problem, solver, time_limit_s=budget, **options)
+    if time_dependent(built):
+        result = dataclasses.replace(result, notes=(*result.notes, f"{solver} routes on the departure day's ice; "
+                                                    "the time-dependent search is the exact solver's"))
     metrics = evaluate_route(built.problem, result.nodes)
     return RouteOutcome(built, result, metrics, voyage_of(built, result.nodes),
                         certified_optimum(built.problem, result, metrics))
+
+
+def time_dependent(built: BuiltProblem) -> bool:
+    """True when the ice changes on the way: a departure time and a field of more than one day."""
+    return built.request.depart is not None and len(built.features.dates) > 1
+
+
+def solve_time_dependent(built: BuiltProblem, *, time_limit_s: float | None = None) -> RouteOutcome:
+    """The exact time-dependent route: each arc costed (and sailed) with the ice of the time the ship reaches it."""
+    from arctic_core.routing import sailing, timevarying
+    from arctic_core.solvers.timedep import solve_time_dependent as td_solve
+
+    F = built.features
+    depart = sailing.parse_depart(built.request.depart, F.dates[built.day])
+    fields = timevarying.day_fields(built, depart)
+    td = td_solve(built.problem, arc_hours_by_day=fields.hours, arc_cost_by_day=fields.cost,
+                  depart_h=fields.depart_h, objective=fields.kind, max_labels=1024, time_limit_s=time_limit_s)
+    result = SolveResult(
+        solver="exact", nodes=td.nodes, status="optimal" if td.optimal else "bound", optimal=td.optimal,
+        objective_reported=td.objective, bound=td.bound, solve_seconds=td.solve_seconds,
+        notes=(*td.notes, f"time-dependent ({td.kind}): departs {depart.isoformat()}, {td.hours:.1f} h on the cell "
+               f"route, ice of days {sorted({int(d) for d in np.clip(np.floor(td.eta_h / 24), 0, len(F.dates) - 1)})}"),
+        raw={"time_dependent": {"kind": td.kind, "objective": td.objective, "hours_cell_route": td.hours,
+                                "fifo_enforced_arcs": td.fifo_enforced_arcs,
+                                "arcs_after_last_day": td.arcs_after_last_day, "labels": td.n_labels}},
+    )
+    metrics = evaluate_route(built.problem, td.nodes)
+    day0 = F.dates[0]
+    days = sailing.day_ships(fields.ships, [F.day(d).get("conc_frac", np.zeros(built.graph.n_nodes))
+                                            for d in range(len(F.dates))], day0)
+    legs = sailing.route_legs(built.graph, td.nodes, F.day(built.day), built.ship)
+    voyage = sailing.sail(built.graph, legs, days, depart=depart)
+    return RouteOutcome(built, result, metrics, voyage, None, time_dependent_optimum=td.objective if td.optimal
+                        else None)
 
 
 def certified_optimum(P: RoutingProblem, result: SolveResult, metrics: RouteMetrics) -> float | None:

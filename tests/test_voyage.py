@@ -147,3 +147,43 @@ def test_unknown_objective_and_class_are_rejected() -> None:
         pipeline.RouteRequest(objective="fastest")
     with pytest.raises(InvalidInputError, match="PC1"):
         pipeline.RouteRequest(ice_class="PC9")
+
+
+def _constant_field(tmp_path: Path, days: int = 3) -> Path:
+    import xarray as xr
+
+    from arctic_core.data.scenario import write_default_scenario
+
+    with xr.open_dataset(write_default_scenario()) as ds:
+        one = ds.isel(time=slice(0, 1)).load()
+    times = np.array([one["time"].values[0] + np.timedelta64(d, "D") for d in range(days)])
+    field = xr.concat([one.assign_coords(time=[t]) for t in times], dim="time")
+    path = tmp_path / "constant.nc"
+    field.to_netcdf(path)
+    return path
+
+
+@pytest.mark.parametrize("objective", ["time", "paper"])
+def test_time_dependent_equals_static_on_a_constant_field(tmp_path: Path, objective: str) -> None:
+    data = str(_constant_field(tmp_path))
+    kw = {**BASE, "data_path": data, "vessel": "pc5-research", "objective": objective}
+    static = pipeline.plan_route(pipeline.RouteRequest(**kw))
+    moving = pipeline.plan_route(pipeline.RouteRequest(**kw, depart="2024-11-01T06:00"))
+    assert moving.result.raw["time_dependent"]["kind"] == ("time" if objective == "time" else "cost")
+    assert moving.result.optimal
+    assert moving.result.objective_reported == pytest.approx(static.metrics.objective, rel=1e-9)
+    assert moving.metrics.objective == pytest.approx(static.metrics.objective, rel=1e-9)
+
+
+def test_time_dependent_route_is_fifo_on_the_embedded_field() -> None:
+    kw = {**BASE, "vessel": "pc5-research", "objective": "time"}
+    arrivals = []
+    for dep in ("2024-11-01T00:00", "2024-11-01T18:00", "2024-11-02T12:00"):
+        out = pipeline.plan_route(pipeline.RouteRequest(**kw, depart=dep))
+        td = out.result.raw["time_dependent"]
+        assert out.result.optimal and td["fifo_enforced_arcs"] == 0
+        arrivals.append((dep, td["hours_cell_route"]))
+    # departing later never arrives earlier: depart offset + hours is non-decreasing
+    offsets = [0.0, 18.0, 36.0]
+    ends = [o + h for o, (_, h) in zip(offsets, arrivals, strict=True)]
+    assert ends == sorted(ends)

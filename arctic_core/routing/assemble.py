@@ -43,28 +43,11 @@ def graph_to_problem(
     if obj is not Objective.PAPER and ship is None:
         msg = f"objective {obj.value!r} needs a vessel (speeds and fuel); pass `ship`"
         raise InvalidInputError(msg)
-    ac = costs.arc_costs(
-        G.lat,
-        G.lng,
-        G.arc_u,
-        G.arc_v,
-        cell_values,
-        start=start,
-        goal=goal,
-        weights=weights,
-        thresholds=thresholds,
-        arc_km=G.arc_km,
-        geometry=G.geometry,
-        via=G.via,
-    )
+    terms = paper_terms(G, cell_values, start=start, goal=goal, weights=weights, thresholds=thresholds, ship=ship)
     tw = costs.turn_weights(G.turn_cos, weights)
     info: dict[str, Any] = {"weights": weights.to_dict(), "thresholds": thresholds.to_dict(), "res": G.res,
                             "objective_kind": obj.value}
     info.update(meta or {})
-    terms = dict(ac.terms)
-    if ship is not None and ship.polaris is not None:
-        depth = costs.arc_reduce(np.clip(-ship.polaris.rio, 0.0, None) / 10.0, G.arc_u, G.arc_v, G.via)
-        terms["polaris"] = weights.W_polaris * np.nan_to_num(depth)
     if obj is Objective.PAPER:
         arc_cost = np.sum(list(terms.values()), axis=0)
     elif ship is not None:
@@ -130,6 +113,38 @@ def graph_to_problem(
         arc_terms=terms,
         meta=info,
     )
+
+
+def paper_terms(
+    G: CellGraph,
+    cell_values: Mapping[str, FloatArray],
+    *,
+    start: int,
+    goal: int,
+    weights: Weights,
+    thresholds: costs.Thresholds,
+    ship: CellShip | None = None,
+) -> dict[str, FloatArray]:
+    """The paper's per-arc cost terms of every arc of ``G`` (plus the POLARIS term with an ice class)."""
+    ac = costs.arc_costs(
+        G.lat,
+        G.lng,
+        G.arc_u,
+        G.arc_v,
+        cell_values,
+        start=start,
+        goal=goal,
+        weights=weights,
+        thresholds=thresholds,
+        arc_km=G.arc_km,
+        geometry=G.geometry,
+        via=G.via,
+    )
+    terms = dict(ac.terms)
+    if ship is not None and ship.polaris is not None:
+        depth = costs.arc_reduce(np.clip(-ship.polaris.rio, 0.0, None) / 10.0, G.arc_u, G.arc_v, G.via)
+        terms["polaris"] = weights.W_polaris * np.nan_to_num(depth)
+    return terms
 
 
 def _arc_speed_cells(ship: CellShip) -> FloatArray:
