@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import subprocess
 import sys
@@ -36,7 +37,7 @@ def _objective_or_inf(**kw: object) -> float:
 @pytest.mark.parametrize("chain", [POLAR_CHAIN, BALTIC_CHAIN])
 def test_raising_the_ice_class_never_makes_the_optimum_worse(chain: tuple[str, ...]) -> None:
     objs = [_objective_or_inf(ice_class=c) for c in chain]
-    assert all(b <= a + 1e-9 for a, b in zip(objs, objs[1:], strict=False)), dict(zip(chain, objs, strict=True))
+    assert all(b <= a + 1e-9 for a, b in itertools.pairwise(objs)), dict(zip(chain, objs, strict=True))
     assert np.isfinite(objs[-1])
 
 
