@@ -7,7 +7,8 @@ import pytest
 
 from arctic_core.errors import InvalidInputError
 from arctic_core.experiments.synthetic import PAPER_SIZES, SyntheticSpec, binaries_for_terms, brute_force, make_instance
-from arctic_core.solvers.generic import complete_slacks, solve_cqm, unavailable_reason
+from arctic_core.solvers import solve_cqm, unavailable_reason
+from arctic_core.solvers.cqm_local import complete_slacks
 
 TINY = SyntheticSpec(n_quadratic=28, seed=3)  # 8 binaries, every pair a term: 256 assignments
 
@@ -82,10 +83,10 @@ def test_every_backend_matches_brute_force(backend):
     res = solve_cqm(inst.to_cqm(), backend, time_limit_s=20 if backend != "cqm-local" else 1.5)
     x = inst.x_from_sample(res.sample)
     assert float(inst.objective(x)) == pytest.approx(opt, abs=1e-6)
-    assert res.objective == pytest.approx(opt, abs=1e-5)
+    assert res.objective_reported == pytest.approx(opt, abs=1e-5)
     if backend != "cqm-local":
         assert res.optimal and res.status == "optimal"
-        assert res.trajectory and res.time_to_best_s <= res.total_s + 1e-9
+        assert res.trajectory and res.time_to_best_s <= res.solve_seconds + 1e-9
     else:
         assert not res.optimal and res.bound is None
 

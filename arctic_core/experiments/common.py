@@ -216,7 +216,7 @@ def md_table(rows: Sequence[dict[str, Any]], cols: Sequence[str]) -> str:
 
 def solver_status(backends: Sequence[str]) -> list[dict[str, str]]:
     """Which back ends can run here and, if not, why (no token, package missing...)."""
-    from arctic_core.solvers.generic import unavailable_reason
+    from arctic_core.solvers import unavailable_reason
 
     return [{"backend": b, "available": not unavailable_reason(b), "reason": unavailable_reason(b)} for b in backends]
 

@@ -10,7 +10,7 @@ from typing import Any
 from arctic_core.errors import ArcticCoreError
 from arctic_core.experiments import common, paper
 from arctic_core.experiments.synthetic import PAPER_SIZES, SyntheticSpec, make_instance
-from arctic_core.solvers.generic import solve_cqm, unavailable_reason
+from arctic_core.solvers import SolveResult, solve_cqm, unavailable_reason
 
 log = logging.getLogger("benchmarks.synthetic")
 
@@ -82,16 +82,16 @@ def run_instance(
                 rows.append({**base, "repeat": rep, "status": "error", "error": str(exc)})
                 log.info("  %s: %s", b, exc)
                 continue
-            row = {**base, "repeat": rep, "time_limit_s": limit, **r.row(), "generate_s": round(gen_s, 4)}
-            row["wall_s"] = r.total_s + gen_s
+            row = {**base, "repeat": rep, "time_limit_s": limit, **result_row(r), "generate_s": round(gen_s, 4)}
+            row["wall_s"] = r.solve_seconds + gen_s
             rows.append(row)
             log.info(
                 "  %s: %s objective %.4f, best at %.2f s, total %.2f s, gap %s",
                 b,
                 r.status,
-                r.objective,
+                r.objective_reported,
                 r.time_to_best_s,
-                r.total_s,
+                r.solve_seconds,
                 common.fmt(row["gap_pct"]),
             )
             traj += [
@@ -107,6 +107,24 @@ def run_instance(
             ]
     _mark_reference(rows)
     return rows, traj, info
+
+
+def result_row(r: SolveResult) -> dict[str, Any]:
+    """Flat dict of a :func:`~arctic_core.solvers.solve_cqm` result for the tables (no sample, no trajectory)."""
+    return {
+        "backend": r.solver,
+        "status": r.status,
+        "optimal": r.optimal,
+        "objective": r.objective_reported,
+        "bound": r.bound,
+        "gap_pct": None if r.gap is None else 100.0 * r.gap,
+        "time_to_best_s": r.time_to_best_s,
+        "time_to_optimal_s": r.solve_seconds if r.optimal else None,
+        "total_s": r.solve_seconds,
+        "build_s": r.raw.get("sdk_build_s"),
+        "licence": r.licence,
+        "notes": " | ".join(r.notes),
+    }
 
 
 def _mark_reference(rows: list[dict[str, Any]]) -> None:

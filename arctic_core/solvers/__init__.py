@@ -1,17 +1,16 @@
-"""Solver registry and the one solve() entry point: every back end gets the same model, timing and checks."""
+"""Solver registry, routing solve() and CQM solve_cqm(): every back end gets the same model, timing and checks."""
 
 from __future__ import annotations
 
 import dataclasses
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
 
 from arctic_core.errors import InvalidInputError, SolverUnavailableError
 from arctic_core.routing.metrics import evaluate_route
-from arctic_core.routing.model import NO_PRUNING, Pruning, RoutingModel, build_cqm
-from arctic_core.routing.problem import RoutingProblem
-from arctic_core.solvers._common import Solver
-from arctic_core.solvers.base import SolveResult
+from arctic_core.solvers.base import Solver, SolveResult
 from arctic_core.solvers.cplex import CplexSolver
 from arctic_core.solvers.cqm_local import CQMLocalSolver
 from arctic_core.solvers.dwave_hybrid import DWaveHybridSolver
@@ -19,7 +18,21 @@ from arctic_core.solvers.exact_adapter import ExactSolver
 from arctic_core.solvers.gurobi import GurobiSolver
 from arctic_core.solvers.scip import ScipSolver
 
-__all__ = ["SOLVERS", "SolveResult", "Solver", "available_solvers", "get_solver", "solve"]
+if TYPE_CHECKING:  # the routing model imports dimod: only when a solve needs it
+    from arctic_core.routing.model import Pruning, RoutingModel
+    from arctic_core.routing.problem import RoutingProblem
+
+__all__ = [
+    "SOLVERS",
+    "SolveResult",
+    "Solver",
+    "available_solvers",
+    "get_solver",
+    "route_from_sample",
+    "solve",
+    "solve_cqm",
+    "unavailable_reason",
+]
 
 #: Every back end by name (the CLI's ``--solver`` / ``--solvers`` values).
 SOLVERS: dict[str, type[Solver]] = {
@@ -34,13 +47,20 @@ def available_solvers() -> list[tuple[str, str, bool, str]]:
     """(name, label, available, reason) of every registered back end; never raises."""
     out = []
     for name, cls in SOLVERS.items():
-        s = cls()
-        try:
-            reason = s.unavailable_reason()
-        except Exception as exc:
-            reason = f"check failed: {exc}"
+        reason = unavailable_reason(name)
         out.append((name, cls.label, not reason, reason))
     return out
+
+
+def unavailable_reason(name: str) -> str:
+    """'' if the back end ``name`` can run here, else why not (what to install or configure); never raises."""
+    cls = SOLVERS.get(name)
+    if cls is None:
+        return f"unknown back end {name!r}; registered: {', '.join(SOLVERS)}"
+    try:
+        return cls().unavailable_reason()
+    except Exception as exc:
+        return f"check failed: {exc}"
 
 
 def get_solver(name: str) -> Solver:
@@ -54,9 +74,7 @@ def get_solver(name: str) -> Solver:
     """
     usable = [n for n, _, ok, _ in available_solvers() if ok]
     if name not in SOLVERS:
-        msg = (
-            f"unknown solver {name!r}; registered: {', '.join(SOLVERS)}; usable here: {', '.join(usable) or 'none'}"
-        )
+        msg = f"unknown solver {name!r}; registered: {', '.join(SOLVERS)}; usable here: {', '.join(usable) or 'none'}"
         raise SolverUnavailableError(msg)
     s = SOLVERS[name]()
     reason = s.unavailable_reason()
@@ -72,13 +90,14 @@ def solve(
     *,
     time_limit_s: float = 60.0,
     model: RoutingModel | None = None,
-    pruning: Pruning = NO_PRUNING,
+    pruning: Pruning | None = None,
     **opts: Any,
 ) -> SolveResult:
     """Solve ``problem`` with one back end; the shared wrapper around every adapter.
 
     Builds the CQM once (unless given, or the back end does not need it), times the
-    build and the solve, re-scores the route with the evaluator (kept in
+    build and the solve, recovers the route of a back end that returns a CQM sample
+    (:func:`route_from_sample`), re-scores the route with the evaluator (kept in
     ``raw["objective_evaluated"]``; a back end's own number that differs is kept too and
     noted), and rejects a route that is not a contiguous s->g path of the problem.
 
@@ -93,9 +112,10 @@ def solve(
     model
         A prebuilt :func:`arctic_core.routing.model.build_cqm` of ``problem``; built here when None.
     pruning
-        Model pruning used when the model is built here.
+        Model pruning used when the model is built here (None: no pruning).
     **opts
-        Back-end options (e.g. ``mip_gap``, ``threads``, ``seed``).
+        Back-end options (e.g. ``mip_gap``, ``threads``, ``seed``); a back end ignores those it
+        does not take (a CQM back end takes its :attr:`Solver.options`).
     """
     if not time_limit_s > 0:
         msg = f"`time_limit_s` must be > 0 seconds, got {time_limit_s!r}"
@@ -103,8 +123,10 @@ def solve(
     solver = get_solver(backend)
     build_s = 0.0
     if solver.needs_model and model is None:
+        from arctic_core.routing.model import NO_PRUNING, build_cqm
+
         t0 = time.perf_counter()
-        model = build_cqm(problem, pruning=pruning)
+        model = build_cqm(problem, pruning=NO_PRUNING if pruning is None else pruning)
         build_s = time.perf_counter() - t0
     elif model is not None and model.problem is not problem:
         msg = "`model` was built for a different problem; pass the problem it was built from"
@@ -112,6 +134,8 @@ def solve(
     t0 = time.perf_counter()
     res = solver.solve(problem, model=model if solver.needs_model else None, time_limit_s=time_limit_s, **opts)
     wall = time.perf_counter() - t0
+    if model is not None and res.sample is not None and not len(res.nodes):
+        res = route_from_sample(model, res)
     metrics = evaluate_route(problem, res.nodes)  # raises InvalidInputError if not a contiguous s->g route
     notes = list(res.notes)
     raw = dict(res.raw)
@@ -134,3 +158,80 @@ def solve(
         raw=raw,
         notes=tuple(notes),
     )
+
+
+def route_from_sample(model: RoutingModel, res: SolveResult) -> SolveResult:
+    """``res`` with the route recovered from its CQM sample, marked honestly.
+
+    If recovery had to insert arcs the back end did not select, the status becomes
+    ``"repaired"`` and ``optimal`` False: the route shown is not the back end's own.
+    """
+    from arctic_core.routing.recovery import recover_route
+
+    if res.sample is None:
+        msg = f"back end {res.solver!r} returned no CQM sample to recover a route from; it must return a route"
+        raise InvalidInputError(msg)
+    rec = recover_route(model, res.sample)
+    raw = dict(res.raw)
+    raw.update(
+        recovery=rec.method,
+        inserted_arcs=rec.inserted_arcs,
+        unused_active_arcs=rec.unused_active_arcs,
+        model_size=model.size.to_dict(),
+        x_active=int(np.sum(model.x_values(res.sample) > 0.5)),
+    )
+    repaired = not rec.is_solver_route
+    return dataclasses.replace(
+        res,
+        nodes=rec.nodes,
+        status="repaired" if repaired else res.status,
+        optimal=False if repaired else res.optimal,
+        repaired_cells=rec.repaired_cells,
+        raw=raw,
+        notes=res.notes + rec.notes,
+    )
+
+
+def solve_cqm(
+    cqm: Any,
+    backend: str,
+    *,
+    time_limit_s: float,
+    threads: int = 1,
+    seed: int = 0,
+    mip_gap: float = 0.0,
+    trajectory: bool = True,
+) -> SolveResult:
+    """Minimise a ``dimod.ConstrainedQuadraticModel`` with one back end (the synthetic experiments' entry).
+
+    Dispatches to the back end's ``sample_cqm``; the result carries the best sample, the
+    objective, bound and gap where the back end gives them, the incumbent trajectory and
+    the licence check. Times are wall clock from the call (building the SDK's model included).
+
+    Parameters
+    ----------
+    cqm
+        The model (quadratic constraints allowed for the MIQP back ends).
+    backend
+        A name from :data:`SOLVERS` whose back end reads a CQM.
+    time_limit_s
+        Wall-clock budget (> 0).
+    threads, seed, mip_gap
+        Shared options, passed to the back ends that take them (:attr:`Solver.options`).
+    trajectory
+        Record the incumbent/bound trajectory through the SDK's callbacks.
+
+    Raises
+    ------
+    SolverUnavailableError
+        The back end is unknown or missing (the message says what to install or configure),
+        or :class:`~arctic_core.errors.LicenceLimitError` if its licence cannot hold the model.
+    InfeasibleModelError
+        No feasible solution was found within the budget.
+    """
+    if not time_limit_s > 0:
+        msg = f"`time_limit_s` must be > 0 seconds, got {time_limit_s!r}"
+        raise InvalidInputError(msg)
+    solver = get_solver(backend)
+    opts = solver.pick({"threads": threads, "seed": seed, "mip_gap": mip_gap})
+    return solver.sample_cqm(cqm, time_limit_s=float(time_limit_s), trajectory=trajectory, **opts)

@@ -1,75 +1,40 @@
-"""Offline CQM back end: the model solved with D-Wave's open-source tools, decomposed the way a hybrid solver is.
+"""cqm-local back end: CQMs solved offline with D-Wave's open-source samplers (dimod, dwave-samplers).
 
-Why decomposed: the whole model as one penalty BQM (``dimod.cqm_to_bqm``) is far beyond
-what simulated annealing or tabu solve well (SPEC "Measured facts": 6x the optimum on 61
-cells, nothing feasible on 217; here tabu finds no feasible sample of the whole res-3
-model of the ``small`` preset, 270 binaries). So this back end works coarse-to-fine:
-
-1. **H3 hierarchy** (:mod:`._hierarchy`): the problem coarsened to every parent resolution
-   whose start and goal cells still differ, up to a top level of a few cells;
-2. **top level**: its whole CQM (x-only flow, see below) as one BQM, sampled by
-   ``TabuSampler`` (several seeded reads) and, when its treewidth allows, by
-   ``TreeDecompositionSolver`` (dwave-samplers' exact tree-decomposition solver); the best
-   feasible sample, through the paper's path recovery, is the first incumbent. The global
-   shape of the route comes from here;
-3. **each finer level**: the band = children of the coarser route plus ``band_rings``
-   rings; the coarse route is carried down as a cost-blind fewest-hops stitch through its
-   own children (bookkeeping) and then improved by **window subproblems**: a stretch of
-   the incumbent plus the cells within 1 (or 2) rings of it, keeping only the arcs that do
-   not run backwards along the stretch (``min_progress``), with the incumbent's entry/exit
-   turn weights folded into linear terms and the length window shifted by the hops
-   outside, written with the project's builder (:func:`arctic_core.routing.model.build_cqm`,
-   ``flow_vartype="NONE"``) and turned into a BQM by ``dimod.cqm_to_bqm``. Such a strip
-   has a small treewidth (min-fill: ~10 for 1 ring, ~15 for 2 rings), so each window is
-   solved to its BQM ground state by ``TreeDecompositionSolver`` in 0.05-0.3 s. Windows
-   overlap, their offsets rotate between sweeps, a window already solved for the same
-   stretch is not solved again, and a level ends when no window kind improves it.
-
-The BQM of a window. ``in[v] <= 1`` rows are left out of the BQM (not of the check): with
-every arc cost > 0, turn weights >= 0 and no active length window, any x that satisfies
-flow conservation contains a simple s->g path and costs at least that path, so those rows
-never bind at the ground state; dropping them removes a slack binary per node. The
-Lagrange multiplier is ``0.55 * incumbent`` (+1): every flow violation comes in pairs
-(imbalances sum to zero), so an infeasible x has penalty >= 2 lambda > the incumbent's
-cost, and the BQM's ground state is the window's optimum (a multiplier of 20 let the
-empty solution win, SPEC). Every sample is checked against the *full* window CQM and
-recovered by :func:`arctic_core.routing.recovery.recover_route`; a window replaces its stretch
-only with a strictly cheaper route the sampler selected itself (no repaired arcs), so the
-incumbent never gets worse.
-
-Measured and not kept: tabu or simulated annealing on windows of 200-700 binaries (tabu
-reached the window optimum in 2-4 of 8 windows even seeded with the incumbent); windows
-without the arc filter (treewidth 17-23: 0.3-25 s each); one-sided and parallel-corridor
-strips (they never improved the incumbent once the centred strips had converged).
-
-The arc-expanded exact solver is never called; no cost-weighted shortest path is used to
-shape the route. The result is a heuristic with no optimality proof (``optimal=False``,
-status ``"feasible"``); :mod:`arctic_core.compare` reports its gap. Runs are reproducible
-up to the time budget: the tree-decomposition windows are deterministic and tabu is
-seeded from ``seed``, but how many windows fit into the budget depends on the machine.
+Two readings, one back end: a routing problem is solved coarse to fine over the H3
+hierarchy with window subproblems (:class:`CQMLocalSolver`, engine in :mod:`._windows`);
+any binary CQM whose reals are slacks is sampled by :func:`sample_cqm` (Lagrangian BQMs
+through ``TabuSampler``). Neither proves optimality. How and why: ``docs/solvers.md``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
-import numpy.typing as npt
 
 from arctic_core._types import IntArray
 from arctic_core.errors import InfeasibleModelError, InvalidInputError, NoRouteError
 from arctic_core.routing.corridor import restrict_problem, ring_mask
 from arctic_core.routing.metrics import evaluate_route
-from arctic_core.routing.model import RoutingModel, build_cqm
-from arctic_core.routing.problem import RoutingProblem
-from arctic_core.routing.recovery import recover_route
 from arctic_core.solvers import _hierarchy as hier
-from arctic_core.solvers._common import Solver
-from arctic_core.solvers.base import SolveResult
+from arctic_core.solvers._windows import DEFAULT_WINDOWS, WindowSearch, strip_mask, window_bqm
+from arctic_core.solvers.base import SampleRun, Solver, SolveResult
 
-#: Default window kinds: (rings around the stretch, stretch length in arcs).
-DEFAULT_WINDOWS = ((0, 1, 0, 24), (0, 2, 0, 16))
+if TYPE_CHECKING:
+    from arctic_core.routing.model import RoutingModel
+    from arctic_core.routing.problem import RoutingProblem
+
+__all__ = [
+    "CQMLocalSolver",
+    "complete_slacks",
+    "route_rows_feasible",
+    "sample_cqm",
+    "self_share",
+    "strip_mask",
+    "window_bqm",
+]
 
 
 class CQMLocalSolver(Solver):
@@ -80,6 +45,11 @@ class CQMLocalSolver(Solver):
     extra: ClassVar[str] = "pip install dimod dwave-samplers"
 
     modules: ClassVar[tuple[str, ...]] = ("dimod", "dwave.samplers")
+    options: ClassVar[tuple[str, ...]] = ("seed",)
+
+    def sample_cqm(self, cqm: Any, *, time_limit_s: float, trajectory: bool = False, **opts: Any) -> SolveResult:
+        """See :func:`arctic_core.solvers.cqm_local.sample_cqm` (any binary CQM with slack reals)."""
+        return sample_cqm(cqm, time_limit_s=time_limit_s, trajectory=trajectory, **opts)
 
     def solve(
         self,
@@ -131,7 +101,7 @@ class CQMLocalSolver(Solver):
             raise InvalidInputError(msg)
         t0 = time.perf_counter()
         deadline = t0 + 0.9 * float(time_limit_s)
-        eng = _Engine(seed, [tuple(map(int, w)) for w in windows], max_treewidth, tabu_ms, reads)
+        eng = WindowSearch(seed, [tuple(map(int, w)) for w in windows], max_treewidth, tabu_ms, reads)
         if min_progress is not None and not -1.0 <= float(min_progress) <= 1.0:
             msg = f"`min_progress` must lie in [-1, 1] or be None, got {min_progress!r}"
             raise InvalidInputError(msg)
@@ -256,280 +226,220 @@ def route_rows_feasible(model: RoutingModel, sample: dict[str, float], route: In
     return True
 
 
-# ---------------------------------------------------------------------------- BQM of a (sub)problem
-def window_bqm(S: RoutingProblem, lagrange: float) -> tuple[RoutingModel, Any, Any]:
-    """(window CQM, its BQM without the non-binding ``in[v] <= 1`` rows, the sample inverter)."""
+# ---------------------------------------------------------------------------- any slack CQM (sample_cqm)
+@dataclasses.dataclass(frozen=True, eq=False)
+class _Dense:
+    """A binary CQM whose reals are slacks, as dense arrays over the binaries (for batched scoring).
+
+    ``cons`` rows: (label, lin, Q, offset, sense, rhs, slack) with ``slack`` None or
+    (label, coeff a, objective cost, upper bound); the constraint reads
+    ``e(x) + a s (sense) rhs``.
+    """
+
+    binaries: list[Any]
+    lin: Any
+    Q: Any
+    offset: float
+    cons: list[tuple[Any, Any, Any, float, str, float, tuple[Any, float, float, float] | None]]
+
+    def _part(self, X: Any, lin: Any, Q: Any, off: float) -> Any:
+        return X @ lin + ((X @ Q) * X).sum(axis=1) + off
+
+    def score(self, X: Any) -> tuple[Any, Any, dict[Any, Any]]:
+        """(energy with optimal slacks, feasible mask, slack values) of the rows of X."""
+        E = self._part(X, self.lin, self.Q, self.offset)
+        ok = np.ones(len(X), dtype=bool)
+        slacks: dict[Any, Any] = {}
+        for _, lin, Q, off, sense, rhs, sl in self.cons:
+            e = self._part(X, lin, Q, off) - rhs
+            if sl is None:
+                tol = 1e-9 * max(1.0, abs(rhs))
+                ok &= (e <= tol) if sense == "<=" else ((e >= -tol) if sense == ">=" else (np.abs(e) <= tol))
+                continue
+            r, a, cost, ub = sl
+            need = np.maximum(0.0, e / -a if sense == "<=" else -e / a)
+            ok &= need <= ub * (1 + 1e-9) + 1e-9
+            s = np.minimum(need, ub)
+            slacks[r] = s
+            E = E + cost * s
+        return E, ok, slacks
+
+
+def _dense(cqm: Any) -> _Dense:
     import dimod
 
-    W = build_cqm(S, flow_vartype="NONE", cycle_cuts=False)
-    relaxed = dimod.ConstrainedQuadraticModel()
-    obj = W.cqm.objective
-    qm = dimod.QuadraticModel()
-    for v in obj.variables:
-        vt = obj.vartype(v)
-        qm.add_variable(vt, v, lower_bound=obj.lower_bound(v), upper_bound=obj.upper_bound(v))
-    qm.add_linear_from(obj.iter_linear())
-    qm.add_quadratic_from(obj.iter_quadratic())
-    qm.offset = obj.offset
-    relaxed.set_objective(qm)
-    for lab, c in W.cqm.constraints.items():
-        if str(lab).startswith("in[") and c.sense is dimod.sym.Sense.Le:
-            continue
-        relaxed.add_constraint_from_iterable(list(c.lhs.iter_linear()), c.sense, c.rhs - c.lhs.offset, label=lab)
-    bqm, invert = dimod.cqm_to_bqm(relaxed, lagrange_multiplier=float(lagrange))
-    return W, bqm, invert
+    reals = [v for v in cqm.variables if cqm.vartype(v) is dimod.REAL]
+    binaries = [v for v in cqm.variables if cqm.vartype(v) is dimod.BINARY]
+    if len(binaries) + len(reals) != len(cqm.variables):
+        raise _unsupported("it has integer variables (binaries and slack reals only)")
+    idx = {v: k for k, v in enumerate(binaries)}
+    nb = len(binaries)
+
+    def arrays(qm: Any) -> tuple[Any, Any]:
+        lin, Q = np.zeros(nb), np.zeros((nb, nb))
+        for v, b in qm.iter_linear():
+            if v in idx:
+                lin[idx[v]] += b
+        for u, v, b in qm.iter_quadratic():
+            if u not in idx or v not in idx:
+                raise _unsupported(f"the real variable in the product {u!r}*{v!r} is not a slack")
+            Q[idx[u], idx[v]] += b
+        return lin, Q
+
+    obj = cqm.objective
+    lin, Q = arrays(obj)
+    cons: list[Any] = []
+    homes: dict[Any, int] = {}
+    for lab, c in cqm.constraints.items():
+        rs = [r for r in reals if r in c.lhs.variables]
+        if len(rs) > 1:
+            raise _unsupported(f"constraint {lab!r} holds {len(rs)} real variables (at most one slack)")
+        sl = None
+        if rs:
+            r = rs[0]
+            cost, a = float(obj.get_linear(r)), float(c.lhs.get_linear(r))
+            if cost <= 0 or a == 0 or (a > 0) == (c.sense.value == "<=") or c.sense.value == "==":
+                raise _unsupported(f"real {r!r} is not a slack of {lab!r} with a positive cost")
+            sl = (r, a, cost, float(cqm.upper_bound(r)))
+            homes[r] = homes.get(r, 0) + 1
+        cl, cq = arrays(c.lhs)
+        cons.append((lab, cl, cq, float(c.lhs.offset), c.sense.value, float(c.rhs), sl))
+    if any(homes.get(r, 0) != 1 for r in reals):
+        raise _unsupported("a real variable is not the slack of exactly one constraint")
+    return _Dense(binaries, lin, Q, float(obj.offset), cons)
 
 
-def path_cost_bound(S: RoutingProblem) -> float:
-    """An upper bound on any simple s->g path's objective (all arcs, the dearest turn after each)."""
-    worst_turn = np.zeros(S.n_arcs)
-    if S.n_turns:
-        np.maximum.at(worst_turn, S.turn_a, S.turn_w)
-    return float(S.arc_cost.sum() + worst_turn.sum() + S.phi_len(0))
+def _unsupported(reason: str) -> InvalidInputError:
+    return InvalidInputError(
+        f"cqm-local's sample_cqm cannot read this CQM: {reason}; solve it with a MIQP back end (scip, gurobi, cplex)"
+    )
 
 
-class _Engine:
-    """Large-neighbourhood search over window subproblems, each sampled by a dwave-samplers solver."""
-
-    def __init__(self, seed: int, kinds: list[tuple[int, ...]], max_tw: int, tabu_ms: int, reads: int):
-        from dwave.samplers import TabuSampler, TreeDecompositionSolver
-
-        self.tabu = TabuSampler()
-        self.tree = TreeDecompositionSolver()
-        self.rng = np.random.default_rng(seed)
-        self.kinds = [(int(k[0]), int(k[1]), int(k[2]), max(2, int(k[3]))) for k in kinds] or list(DEFAULT_WINDOWS)
-        self.max_tw = max_tw
-        self.tabu_ms = tabu_ms
-        self.reads = max(1, reads)
-        self.windows = self.accepted = self.feasible = 0
-        self.by_method: dict[str, int] = {}
-        self.stats: dict[int, list[float]] = {}
-        self.skipped = 0
-        self.top: dict[str, Any] = {}
-        self.done: set[tuple[int, bytes]] = set()  # (kind, stretch) windows that improved nothing
-        self.min_progress: float | None = -0.3  # windows keep near-monotone arcs only (None: all)
-        self.max_len = 40  # longest stretch (arcs) of a window
-        self.tabu_wide = False  # hand windows too wide for tree decomposition to tabu (measured: rarely helps)
-        self.target_s = 0.6  # grow tree-decomposition stretches while a window takes less
-
-    # ------------------------------------------------------------------ sampling
-    def _sample(
-        self,
-        W: RoutingModel,
-        bqm: Any,
-        invert: Any,
-        init: dict[str, float] | None,
-        method: str,
-        order: list[Any] | None = None,
-    ) -> list[IntArray]:
-        """Routes (sub-problem nodes) of the feasible, unrepaired samples, best energy first."""
-        self.by_method[method] = self.by_method.get(method, 0) + 1
-        if method == "tree":
-            ss = self.tree.sample(bqm, num_reads=1, elimination_order=order)
-        else:
-            kw: dict[str, Any] = {}
-            if init is not None:
-                s0 = {v: round(init.get(v, 0.0)) for v in bqm.variables}
-                kw = {"initial_states": [s0], "initial_states_generator": "tile"}
-            seed = int(self.rng.integers(0, 2**31 - 1))
-            ss = self.tabu.sample(bqm, num_reads=self.reads, timeout=self.tabu_ms, seed=seed, **kw)
-        out = []
-        for rec in ss.data(["sample"], sorted_by="energy"):
-            s = invert(rec.sample)
-            if not W.cqm.check_feasible(s):
-                continue
-            self.feasible += 1
-            r = recover_route(W, s)
-            if r.is_solver_route and r.unused_active_arcs == 0:
-                out.append(r.nodes)
-        return out
-
-    def solve_whole(self, S: RoutingProblem) -> IntArray:
-        """The top level: its whole CQM as one BQM, tree decomposition (if narrow) and tabu reads."""
-        W, bqm, invert = window_bqm(S, 0.55 * path_cost_bound(S) + 1.0)
-        from dwave.samplers.tree.utilities import min_fill_heuristic
-
-        tw, order = min_fill_heuristic(bqm)
-        tree: list[IntArray] = []
-        if tw <= self.max_tw + 4:
-            tree = self._sample(W, bqm, invert, None, "tree", order)
-        tabu: list[IntArray] = []
-        tabu += self._sample(W, bqm, invert, None, "tabu")
-        found = tree + tabu
-        self.windows += 1
-        best = {
-            name: min((evaluate_route(S, r).objective for r in rs), default=None)
-            for name, rs in (("tree", tree), ("tabu", tabu))
-        }
-        self.top = {
-            "cells": S.n_nodes,
-            "binaries": bqm.num_variables,
-            "treewidth": int(tw),
-            "best_tabu": best["tabu"],
-            "best_tree": best["tree"],
-        }
-        if not found:
-            msg = (
-                f"cqm-local: no feasible sample of the top level ({S.n_nodes} cells, {bqm.num_variables} "
-                f"binaries); try a smaller `top_nodes`"
-            )
-            raise NoRouteError(msg)
-        return min(found, key=lambda r: evaluate_route(S, r).objective)
-
-    # ------------------------------------------------------------------ windows
-    def improve(self, Q: RoutingProblem, route: IntArray, deadline: float) -> IntArray:
-        """Sweep overlapping windows of each kind along the route until no kind improves it any more.
-
-        A kind is *quiet* after two sweeps (at different offsets) without an improvement; any
-        improvement wakes every kind. Stretch lengths adapt: tree-decomposition kinds grow
-        while their windows are quick and narrow, and shrink when the treewidth exceeds the
-        budget (such a window is skipped, not handed to a weaker sampler).
-        """
-        R = np.asarray(route, dtype=np.int64)
-        self.done.clear()  # stretches are sub-problem indices: valid for this call only
-        n_k = len(self.kinds)
-        lengths = [kd[3] for kd in self.kinds]
-        est = [0.0] * n_k  # seconds of the last window of each kind
-        quiet = [0] * n_k
-        sweeps = [0] * n_k
-        k = 0
-        while any(q < 2 for q in quiet):
-            if quiet[k] >= 2:
-                k = (k + 1) % n_k
-                continue
-            kind, L = self.kinds[k], lengths[k]
-            step = max(1, L // 2)
-            i = 0 if len(R) - 1 <= L else (sweeps[k] * max(1, L // 3)) % step
-            sweeps[k] += 1
-            improved = False
-            while i < len(R) - 1:
-                j = min(i + L, len(R) - 1)
-                key = (k, R[i : j + 1].tobytes())
-                if key in self.done:  # solved before with this stretch: it is its own optimum
-                    if j == len(R) - 1:
-                        break
-                    i += step
-                    continue
-                if time.perf_counter() + 1.5 * est[k] > deadline:
-                    return R
-                tk = time.perf_counter()
-                new, tw = self._window(Q, R, i, j, kind)
-                est[k] = time.perf_counter() - tk
-                st = self.stats.setdefault(kind[:3], [0, 0, 0.0])
-                st[0] += 1
-                st[1] += new is not None
-                st[2] += est[k]
-                if tw is not None:
-                    if tw > self.max_tw:
-                        lengths[k] = max(3, int(L * 0.75))
-                    elif tw + 2 <= self.max_tw and est[k] < self.target_s and j - i >= L and self.max_len > L:
-                        lengths[k] = int(L * 1.25) + 1
-                    L, step = lengths[k], max(1, lengths[k] // 2)
-                if new is not None:
-                    R = new
-                    improved = True
-                elif tw is None or tw <= self.max_tw:
-                    self.done.add(key)
-                if j == len(R) - 1:
-                    break
-                i += step
-            if improved:
-                quiet = [0] * n_k
-            else:
-                quiet[k] += 1
-            k = (k + 1) % n_k if not improved or k != 0 else k  # kind 0 repeats while it helps
-        return R
-
-    def _window(
-        self, Q: RoutingProblem, R: IntArray, i: int, j: int, kind: tuple[int, int, int, int]
-    ) -> tuple[IntArray | None, int | None]:
-        """Solve the window of R[i..j] of one kind; (the new route or None, its BQM treewidth)."""
-        from dwave.samplers.tree.utilities import min_fill_heuristic
-
-        mask = strip_mask(Q, R[i : j + 1], kind[0], kind[1], kind[2])
-        mask[R[:i]] = False
-        mask[R[j + 1 :]] = False
-        mask[R[i]] = mask[R[j]] = True
-        add = np.zeros(Q.n_arcs)
-        if i > 0:
-            a_in = int(Q.arc_index(R[i - 1], R[i])[0])
-            lo, hi = Q.turn_ptr[a_in], Q.turn_ptr[a_in + 1]
-            np.add.at(add, Q.turn_b[lo:hi], Q.turn_w[lo:hi])
-        if j < len(R) - 1:
-            a_out = int(Q.arc_index(R[j], R[j + 1])[0])
-            hit = Q.turn_b == a_out
-            np.add.at(add, Q.turn_a[hit], Q.turn_w[hit])
-        n_out = (len(R) - 1) - (j - i)
-        sub = restrict_problem(
-            Q,
-            mask,
-            start=int(R[i]),
-            goal=int(R[j]),
-            arc_cost_add=add,
-            L_min=max(0, Q.L_min - n_out),
-            L_max=max(1, Q.L_max - n_out) if Q.L_max else 0,
-        )
-        S = sub.problem
-        if S.n_arcs == 0:
-            return None, None
-        arcs = Q.arc_index(R[i:j], R[i + 1 : j + 1])
-        inc_cost = float(Q.arc_cost[arcs].sum() + add[arcs].sum() + S.phi_len(j - i))
-        if len(arcs) > 1:
-            inc_cost += float(Q.turn_w[Q.turn_index(arcs[:-1], arcs[1:])].sum())
-        F = S
-        if self.min_progress is not None:
-            seg = R[i : j + 1]
-            F = hier.forward_arcs(S, Q.lat[seg], Q.lng[seg], self.min_progress)
-            if F.n_arcs == 0:
-                return None, None
-        W, bqm, invert = window_bqm(F, 0.55 * inc_cost + 1.0)
-        tw, order = min_fill_heuristic(bqm)
-        if tw > self.max_tw:
-            if not self.tabu_wide:
-                self.skipped += 1
-                return None, tw
-            method = "tabu"
-        else:
-            method = "tree"
-        self.windows += 1
-        inside = bool(np.all(mask[R[i : j + 1]]))
-        init = None
-        if inside and method == "tabu" and W.contains_route(np.searchsorted(sub.node_map, R[i : j + 1])):
-            init = W.route_sample(np.searchsorted(sub.node_map, R[i : j + 1]))
-        found = self._sample(W, bqm, invert, init, method, order)
-        best_cost, best = inc_cost, None
-        for r in found:
-            c = evaluate_route(S, r).objective
-            if c < best_cost - 1e-9 * max(1.0, abs(best_cost)):
-                best_cost, best = c, r
-        if best is None:
-            return None, tw
-        self.accepted += 1
-        return np.concatenate([R[:i], sub.node_map[best], R[j + 1 :]]).astype(np.int64), tw
+def _better(a: float, b: float) -> bool:
+    """a is a real improvement on b (b may be inf)."""
+    return bool(np.isfinite(a) and (not np.isfinite(b) or a < b - 1e-9 * max(1.0, abs(b))))
 
 
-def strip_mask(Q: RoutingProblem, seg: IntArray, lo: int, hi: int, side: int) -> npt.NDArray[np.bool_]:
-    """Cells at ring distance lo..hi from the stretch ``seg``, on one side of it (``side`` +1/-1) or both (0).
+def _polish(D: _Dense, x: Any, deadline: float) -> tuple[Any, float]:
+    """Steepest descent on the true energy over 1-flip and swap moves (feasible moves only), until ``deadline``."""
+    n = len(x)
+    x = np.asarray(x, dtype=float)
+    E, ok, _ = D.score(x[None, :])
+    cur = float(E[0]) if ok[0] else np.inf
+    while time.perf_counter() < deadline:
+        ones, zeros = np.flatnonzero(x > 0.5), np.flatnonzero(x < 0.5)
+        flips = np.repeat(x[None, :], n, axis=0)
+        flips[np.arange(n), np.arange(n)] = 1.0 - x
+        ii, jj = np.repeat(ones, len(zeros)), np.tile(zeros, len(ones))
+        swaps = np.repeat(x[None, :], len(ii), axis=0)
+        swaps[np.arange(len(ii)), ii] = 0.0
+        swaps[np.arange(len(ii)), jj] = 1.0
+        X = np.vstack([flips, swaps])
+        E, ok, _ = D.score(X)
+        E = np.where(ok, E, np.inf)
+        k = int(np.argmin(E))
+        if not _better(float(E[k]), cur):
+            break
+        x, cur = X[k], float(E[k])
+    return x, cur
 
-    ``lo >= 1`` leaves the stretch itself out (but for its end cells): such a window holds
-    only a parallel corridor, so its best route is a genuine alternative to the incumbent.
+
+def sample_cqm(cqm: Any, *, time_limit_s: float, seed: int = 0, trajectory: bool = False) -> SolveResult:
+    """Minimise a binary ``dimod.ConstrainedQuadraticModel`` whose real variables are slacks, offline.
+
+    Every pattern of "which slack constraints are violated" turns the CQM into a quadratic
+    objective over the binaries; here the slack constraints enter as Lagrangian terms
+    (multipliers drawn in ``[0, cost / |a|]``), the linear constraints as one penalty BQM
+    (``dimod.cqm_to_bqm``), and ``dwave.samplers.TabuSampler`` samples the BQMs until the
+    budget ends. Every sample is polished by steepest descent on the CQM's energy with its
+    optimal slacks. No optimality proof (``optimal=False``, no bound).
+
+    Parameters
+    ----------
+    cqm
+        Binary variables plus reals that are each the slack of one constraint, with a
+        positive objective cost, appearing linearly.
+    time_limit_s
+        Wall-clock budget from the call.
+    seed
+        Seed of the multipliers and the tabu reads.
+    trajectory
+        Unused: every improvement of the incumbent is recorded (it costs nothing).
+
+    Raises
+    ------
+    InvalidInputError
+        If the CQM is not of that form (the message names the variable or constraint).
+    InfeasibleModelError
+        If no feasible sample was found within the budget.
     """
-    from arctic_core import geo
+    del trajectory
+    import dimod
+    from dwave.samplers import TabuSampler
 
-    dist = np.full(Q.n_nodes, -1, dtype=np.int64)
-    prev = np.zeros(Q.n_nodes, dtype=bool)
-    for r in range(hi + 1):
-        m = ring_mask(Q, seg, r)
-        dist[m & ~prev] = r
-        prev = m
-    keep = (dist >= lo) & (dist <= hi)
-    if side and len(seg) > 1:
-        cand = np.flatnonzero(keep & (dist > 0))
-        xyz = geo.to_xyz(Q.lat, Q.lng)
-        sx = xyz[seg]
-        near = ((xyz[cand][:, None, :] - sx[None]) ** 2).sum(-1).argmin(1)
-        tangent = sx[np.minimum(near + 1, len(seg) - 1)] - sx[np.maximum(near - 1, 0)]
-        lateral = np.einsum("ij,ij->i", np.cross(tangent, sx[near]), xyz[cand] - sx[near])
-        keep[cand[lateral * side <= 0]] = False
-    keep[seg[[0, -1]]] = True
-    return keep
+    run = SampleRun("cqm-local", time_limit_s)
+    D = _dense(cqm)
+    rng = np.random.default_rng(seed)
+    deadline = run.t0 + 0.97 * run.time_limit_s
+    slack_cons = [c for c in D.cons if c[6] is not None]
+    linear_cons = [c for c in D.cons if c[6] is None]
+    base = dimod.ConstrainedQuadraticModel()
+    base.add_variables("BINARY", D.binaries)
+    for lab, cl, _, off, sense, rhs, _ in linear_cons:
+        terms = [(D.binaries[i], float(b)) for i, b in enumerate(cl) if b != 0]
+        base.add_constraint_from_iterable(terms, sense, rhs=rhs - off, label=str(lab))
+    scale = 1.0 + float(np.abs(D.lin).sum() + np.abs(D.Q).sum())
+    # the linear constraints as a penalty BQM once (dimod adds its slack binaries); objectives are added to it
+    penalty, invert = dimod.cqm_to_bqm(base, lagrange_multiplier=scale)
+    sampler = TabuSampler()
+    run.built()
+    best_x, best_e = None, np.inf
+    rounds = 0
+    while time.perf_counter() < deadline:
+        # the Lagrangian of "e(x) - rhs <= -a s, cost s": multiplier in [0, cost / |a|] per constraint
+        lin, Q, off = D.lin.copy(), D.Q.copy(), D.offset
+        for _, cl, cq, coff, sense, rhs, (_, a, cost, _) in slack_cons:
+            lam = rng.uniform(0.0, cost / abs(a)) * (1.0 if sense == "<=" else -1.0)
+            lin, Q, off = lin + lam * cl, Q + lam * cq, off + lam * (coff - rhs)
+        obj = dimod.BinaryQuadraticModel(
+            {D.binaries[i]: float(b) for i, b in enumerate(lin)},
+            {(D.binaries[i], D.binaries[j]): float(Q[i, j]) for i, j in zip(*np.nonzero(Q), strict=True)},
+            off,
+            "BINARY",
+        )
+        bqm = penalty.copy()
+        bqm.update(obj)
+        left_ms = int(1000 * (deadline - time.perf_counter()))
+        if left_ms <= 5:
+            break
+        ss = sampler.sample(bqm, num_reads=2, timeout=min(50, left_ms), seed=int(rng.integers(2**31 - 1)))
+        for rec in ss.samples():
+            full = invert(dict(rec))
+            x, e = _polish(D, np.array([full[v] for v in D.binaries], dtype=float), deadline)
+            if _better(e, best_e):
+                best_x, best_e = x, e
+                run.add(e, None)
+            if time.perf_counter() >= deadline:
+                break
+        rounds += 1
+    if best_x is None:
+        msg = f"cqm-local found no feasible sample within {time_limit_s:g} s; try increasing time_limit_s"
+        raise InfeasibleModelError(msg)
+    note = (
+        f"heuristic (no proof): {rounds} Lagrangian BQMs sampled by TabuSampler, each sample polished by "
+        f"steepest descent on the CQM's energy"
+    )
+    sample = _with_slacks(D, dict(zip(D.binaries, best_x.tolist(), strict=True)))
+    return run.finish(sample, status="feasible", optimal=False, objective=best_e, notes=(note,))
+
+
+def complete_slacks(cqm: Any, x: dict[Any, float]) -> dict[Any, float]:
+    """``x`` (values of the binaries) plus each slack real at its optimal (smallest feasible) value."""
+    return _with_slacks(_dense(cqm), x)
+
+
+def _with_slacks(D: _Dense, x: dict[Any, float]) -> dict[Any, float]:
+    _, _, slacks = D.score(np.array([[float(x[v]) for v in D.binaries]]))
+    out = dict(x)
+    out.update({r: float(s[0]) for r, s in slacks.items()})
+    return out

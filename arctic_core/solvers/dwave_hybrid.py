@@ -1,15 +1,11 @@
-"""D-Wave Leap hybrid back end: LeapHybridCQMSampler on the model's CQM (needs a Leap API token and the internet)."""
+"""D-Wave Leap hybrid back end: LeapHybridCQMSampler on a CQM (needs a Leap API token and the internet)."""
 
 from __future__ import annotations
 
-import time
 from typing import Any, ClassVar
 
 from arctic_core.errors import InfeasibleModelError, SolverUnavailableError
-from arctic_core.routing.model import RoutingModel
-from arctic_core.routing.problem import RoutingProblem
-from arctic_core.solvers._common import Solver, module_missing, require_model, result_from_sample
-from arctic_core.solvers.base import SolveResult
+from arctic_core.solvers.base import SampleRun, Solver, SolveResult, module_missing
 
 TOKEN_HELP = (
     "set a D-Wave Leap API token: export DWAVE_API_TOKEN=<token> (from your Leap dashboard), or run "
@@ -30,6 +26,77 @@ def leap_token() -> str | None:
     return str(tok) if tok else None
 
 
+def unavailable_reason() -> str:
+    """'' when dwave-system is installed and a Leap token is configured, else why not and what to do."""
+    missing = module_missing("dwave.system", "dwave.cloud")
+    if missing:
+        return missing + "; pip install dwave-ocean-sdk"
+    if not leap_token():
+        return "no D-Wave Leap API token configured; " + TOKEN_HELP
+    return ""
+
+
+def sample_cqm(cqm: Any, *, time_limit_s: float, trajectory: bool = False, label: str = "arctic-route") -> SolveResult:
+    """Submit a ``dimod.ConstrainedQuadraticModel`` to Leap's hybrid CQM solver; the best feasible sample.
+
+    Parameters
+    ----------
+    cqm
+        The model.
+    time_limit_s
+        Leap's ``time_limit``, raised to the solver's minimum for this model (noted).
+    trajectory
+        Unused: Leap returns only its final samples (the trajectory is the final row).
+    label
+        The problem label shown on the Leap dashboard.
+
+    Raises
+    ------
+    SolverUnavailableError
+        Without dwave-system or a Leap token (the message says what to set); never substitutes another solver.
+    InfeasibleModelError
+        If none of Leap's samples is feasible.
+    """
+    del trajectory
+    reason = unavailable_reason()
+    if reason:
+        raise SolverUnavailableError(f"dwave-hybrid: {reason}")
+    from dwave.system import LeapHybridCQMSampler
+
+    run = SampleRun("dwave-hybrid", time_limit_s)
+    sampler = LeapHybridCQMSampler()
+    limit = max(float(time_limit_s), float(sampler.min_time_limit(cqm)))
+    run.built()
+    sampleset = sampler.sample_cqm(cqm, time_limit=limit, label=label)
+    feasible = sampleset.filter(lambda d: d.is_feasible)
+    if not len(feasible):
+        msg = (
+            f"Leap hybrid returned {len(sampleset)} samples, none feasible within {limit:g} s; "
+            f"try increasing time_limit_s"
+        )
+        raise InfeasibleModelError(msg)
+    best = feasible.first
+    info = dict(sampleset.info)
+    notes = [f"Leap run_time {info.get('run_time')} us"]
+    if limit > time_limit_s:
+        notes.append(f"Leap's minimum time limit for this model is {limit:g} s (asked {time_limit_s:g} s)")
+    return run.finish(
+        dict(best.sample),
+        status="feasible",
+        optimal=False,
+        objective=float(best.energy),
+        raw={
+            "time_limit_s": limit,
+            "run_time_us": info.get("run_time"),
+            "qpu_access_time_us": info.get("qpu_access_time"),
+            "problem_id": info.get("problem_id"),
+            "feasible_samples": len(feasible),
+            "samples": len(sampleset),
+        },
+        notes=tuple(notes),
+    )
+
+
 class DWaveHybridSolver(Solver):
     """LeapHybridCQMSampler with ``time_limit``; never substitutes another solver."""
 
@@ -39,55 +106,8 @@ class DWaveHybridSolver(Solver):
 
     def unavailable_reason(self) -> str:
         """'' when dwave-system is installed and a Leap token is configured."""
-        missing = module_missing("dwave.system", "dwave.cloud")
-        if missing:
-            return missing + "; pip install dwave-ocean-sdk"
-        if not leap_token():
-            return "no D-Wave Leap API token configured; " + TOKEN_HELP
-        return ""
+        return unavailable_reason()
 
-    def solve(
-        self, problem: RoutingProblem, *, model: RoutingModel | None, time_limit_s: float, **opts: Any
-    ) -> SolveResult:
-        """Submit the CQM to Leap; raise :class:`SolverUnavailableError` without a token."""
-        model = require_model(self.name, model)
-        reason = self.unavailable_reason()
-        if reason:
-            raise SolverUnavailableError(f"dwave-hybrid: {reason}")
-        from dwave.system import LeapHybridCQMSampler
-
-        t0 = time.perf_counter()
-        sampler = LeapHybridCQMSampler(**opts)
-        limit = max(float(time_limit_s), float(sampler.min_time_limit(model.cqm)))
-        sampleset = sampler.sample_cqm(model.cqm, time_limit=limit, label="arctic-route")
-        feasible = sampleset.filter(lambda d: d.is_feasible)
-        secs = time.perf_counter() - t0
-        if not len(feasible):
-            msg = (
-                f"Leap hybrid returned {len(sampleset)} samples, none feasible within {limit:g} s; "
-                f"try increasing time_limit_s"
-            )
-            raise InfeasibleModelError(msg)
-        best = feasible.first
-        info = dict(sampleset.info)
-        notes: tuple[str, ...] = ()
-        if limit > time_limit_s:
-            notes = (f"Leap's minimum time limit for this model is {limit:g} s (asked {time_limit_s:g} s)",)
-        return result_from_sample(
-            self.name,
-            model,
-            dict(best.sample),
-            status="feasible",
-            optimal=False,
-            objective_reported=float(best.energy),
-            solve_seconds=secs,
-            raw={
-                "time_limit_s": limit,
-                "run_time_us": info.get("run_time"),
-                "qpu_access_time_us": info.get("qpu_access_time"),
-                "problem_id": info.get("problem_id"),
-                "feasible_samples": len(feasible),
-                "samples": len(sampleset),
-            },
-            notes=notes,
-        )
+    def sample_cqm(self, cqm: Any, *, time_limit_s: float, trajectory: bool = False, **opts: Any) -> SolveResult:
+        """See :func:`arctic_core.solvers.dwave_hybrid.sample_cqm`."""
+        return sample_cqm(cqm, time_limit_s=time_limit_s, trajectory=trajectory, **opts)

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
-from arctic_core.routing.model import RoutingModel
-from arctic_core.routing.problem import RoutingProblem
-from arctic_core.solvers._common import Solver
-from arctic_core.solvers.base import SolveResult
+from arctic_core.solvers.base import Solver, SolveResult
 from arctic_core.solvers.exact import solve_exact
+
+if TYPE_CHECKING:
+    from arctic_core.routing.model import RoutingModel
+    from arctic_core.routing.problem import RoutingProblem
 
 
 class ExactSolver(Solver):

@@ -1,24 +1,13 @@
-"""Gurobi back end: the CQM as a gurobipy MIQP (time limit, MIP gap, best bound), licence size checked first."""
+"""Gurobi back end: a CQM as a gurobipy MIQP/MIQCP (time limit, gap, bound, trajectory), licence size checked first."""
 
 from __future__ import annotations
 
 import functools
-import time
 from typing import Any, ClassVar
 
 from arctic_core.errors import InfeasibleModelError, LicenceLimitError
-from arctic_core.routing.model import RoutingModel
-from arctic_core.routing.problem import RoutingProblem
-from arctic_core.solvers._common import (
-    FlatCQM,
-    Solver,
-    flatten_cqm,
-    module_missing,
-    relative_gap,
-    require_model,
-    result_from_sample,
-)
-from arctic_core.solvers.base import SolveResult
+from arctic_core.solvers.base import SampleRun, Solver, SolveResult, module_missing
+from arctic_core.solvers.miqp import FlatCQM, cqm_size, flatten_cqm, infeasible_text, no_solution_text
 
 #: Gurobi's error number for "Model too large for size-limited license".
 SIZE_LIMIT_ERRNO = 10010
@@ -27,12 +16,86 @@ SIZE_LIMIT_ERRNO = 10010
 PROBE_CAP = 2001
 
 
+def sample_cqm(
+    cqm: Any,
+    *,
+    time_limit_s: float,
+    mip_gap: float = 1e-9,
+    threads: int = 0,
+    seed: int | None = None,
+    trajectory: bool = False,
+) -> SolveResult:
+    """Minimise a ``dimod.ConstrainedQuadraticModel`` with Gurobi.
+
+    Parameters
+    ----------
+    cqm
+        The model; quadratic constraints are added as nonconvex quadratic constraints.
+    time_limit_s
+        Wall-clock budget from the call (building the gurobipy model included).
+    mip_gap, threads, seed
+        Gurobi's ``MIPGap``, ``Threads`` (0: all cores) and ``Seed`` (None: Gurobi's default).
+    trajectory
+        Record incumbent and bound through Gurobi's MIP callback.
+
+    Raises
+    ------
+    LicenceLimitError
+        Before solving, if the installed licence cannot hold a model of this size.
+    InfeasibleModelError
+        If the model is infeasible or no feasible solution was found within the budget.
+    """
+    import gurobipy as gp
+
+    GRB = gp.GRB
+    n_vars, n_cons, quadratic = cqm_size(cqm)
+    check_licence(n_vars, n_cons, quadratic=quadratic)  # before the clock: a probe, not the solver's work
+    licence = licence_summary(n_vars, n_cons, quadratic=quadratic)
+    run = SampleRun("gurobi", time_limit_s)
+    flat = flatten_cqm(cqm)
+    m, xs = _to_gurobi(flat, gp)
+    m.Params.TimeLimit = run.built()
+    m.Params.MIPGap = float(mip_gap)
+    m.Params.Threads = int(threads)
+    if seed is not None:
+        m.Params.Seed = int(seed)
+
+    def record(model: Any, where: int) -> None:
+        if where == GRB.Callback.MIP:
+            run.add(model.cbGet(GRB.Callback.MIP_OBJBST), model.cbGet(GRB.Callback.MIP_OBJBND))
+        elif where == GRB.Callback.MIPSOL:
+            run.add(model.cbGet(GRB.Callback.MIPSOL_OBJ), model.cbGet(GRB.Callback.MIPSOL_OBJBND))
+
+    try:
+        m.optimize(record if trajectory else None)
+    except gp.GurobiError as exc:
+        if exc.errno == SIZE_LIMIT_ERRNO:
+            raise licence_limit_error(n_vars, n_cons, quadratic=quadratic) from exc
+        raise
+    st = m.Status
+    if st in (GRB.INFEASIBLE, GRB.INF_OR_UNBD):
+        raise InfeasibleModelError(infeasible_text("Gurobi", st))
+    if m.SolCount == 0:
+        raise InfeasibleModelError(no_solution_text("Gurobi", time_limit_s, st))
+    optimal = st == GRB.OPTIMAL
+    return run.finish(
+        dict(zip(flat.labels, (v.X for v in xs), strict=True)),
+        status="optimal" if optimal else ("time_limit" if st == GRB.TIME_LIMIT else f"gurobi_status_{st}"),
+        optimal=optimal,
+        objective=float(m.ObjVal),
+        bound=float(m.ObjBound),
+        raw={"gurobi_status": int(st), "node_count": float(m.NodeCount), "mip_gap_attr": float(m.MIPGap)},
+        licence=licence,
+    )
+
+
 class GurobiSolver(Solver):
     """gurobipy MIQP of the same CQM."""
 
     name: ClassVar[str] = "gurobi"
     label: ClassVar[str] = "Gurobi (MIQP)"
     extra: ClassVar[str] = "pip install gurobipy (a full licence: gurobi.lic via GRB_LICENSE_FILE)"
+    options: ClassVar[tuple[str, ...]] = ("mip_gap", "threads", "seed")
 
     def unavailable_reason(self) -> str:
         """'' if gurobipy imports and a licence (even size-limited) starts an environment."""
@@ -45,61 +108,12 @@ class GurobiSolver(Solver):
             return f"gurobipy cannot start: {exc}"
         return ""
 
-    def solve(
-        self,
-        problem: RoutingProblem,
-        *,
-        model: RoutingModel | None,
-        time_limit_s: float,
-        mip_gap: float = 1e-9,
-        threads: int = 0,
-        **opts: Any,
-    ) -> SolveResult:
-        """Solve the model's CQM; raise :class:`LicenceLimitError` before solving if the licence is too small."""
-        del opts
-        import gurobipy as gp
-
-        model = require_model(self.name, model)
-        flat = flatten_cqm(model.cqm)
-        check_licence(len(flat.labels), len(flat.constraints), quadratic=flat.has_quadratic)
-        t0 = time.perf_counter()
-        m, xs = _to_gurobi(flat, gp)
-        m.Params.TimeLimit = float(time_limit_s)
-        m.Params.MIPGap = float(mip_gap)
-        m.Params.Threads = int(threads)
-        try:
-            m.optimize()
-        except gp.GurobiError as exc:
-            if exc.errno == SIZE_LIMIT_ERRNO:
-                raise _limit_error(len(flat.labels), len(flat.constraints), flat.has_quadratic) from exc
-            raise
-        secs = time.perf_counter() - t0
-        st = m.Status
-        GRB = gp.GRB
-        if st in (GRB.INFEASIBLE, GRB.INF_OR_UNBD):
-            msg = "Gurobi: the model is infeasible (no s->g route satisfies the constraints)"
-            raise InfeasibleModelError(msg)
-        if m.SolCount == 0:
-            msg = f"Gurobi found no feasible solution within {time_limit_s:g} s; try increasing time_limit_s"
-            raise InfeasibleModelError(msg)
-        sample = dict(zip(flat.labels, (v.X for v in xs), strict=True))
-        obj, bound = float(m.ObjVal), float(m.ObjBound)
-        optimal = st == GRB.OPTIMAL
-        status = "optimal" if optimal else ("time_limit" if st == GRB.TIME_LIMIT else f"gurobi_status_{st}")
-        return result_from_sample(
-            self.name,
-            model,
-            sample,
-            status=status,
-            optimal=optimal,
-            objective_reported=obj,
-            bound=bound,
-            gap=relative_gap(obj, bound),
-            solve_seconds=secs,
-            raw={"gurobi_status": int(st), "node_count": float(m.NodeCount), "mip_gap_attr": float(m.MIPGap)},
-        )
+    def sample_cqm(self, cqm: Any, *, time_limit_s: float, trajectory: bool = False, **opts: Any) -> SolveResult:
+        """See :func:`arctic_core.solvers.gurobi.sample_cqm`."""
+        return sample_cqm(cqm, time_limit_s=time_limit_s, trajectory=trajectory, **opts)
 
 
+# ---------------------------------------------------------------------------- licence
 @functools.lru_cache(maxsize=1)
 def _env() -> Any:
     import gurobipy as gp
@@ -149,10 +163,22 @@ def check_licence(n_vars: int, n_cons: int, *, quadratic: bool) -> None:
     size-limited licence from a full one), so checking a large model costs milliseconds.
     """
     if not _probe(min(n_vars, PROBE_CAP), min(n_cons, PROBE_CAP), quadratic=quadratic):
-        raise _limit_error(n_vars, n_cons, quadratic)
+        raise licence_limit_error(n_vars, n_cons, quadratic=quadratic)
 
 
-def _limit_error(n_vars: int, n_cons: int, quadratic: bool) -> LicenceLimitError:
+def licence_summary(n_vars: int, n_cons: int, *, quadratic: bool) -> str:
+    """One line saying what the licence check of a model of this size found (after :func:`check_licence`)."""
+    kind = "quadratic" if quadratic else "linear"
+    lim = licence_variable_limit(quadratic=quadratic, upto=PROBE_CAP)
+    if lim is None:
+        cap = f"no size limit found up to {PROBE_CAP - 1:,}"
+    else:
+        cap = f"size-limited: <= {lim} variables once {kind}"
+    return f"gurobi licence accepts {n_vars} variables / {n_cons} constraints ({cap})"
+
+
+def licence_limit_error(n_vars: int, n_cons: int, *, quadratic: bool) -> LicenceLimitError:
+    """The error for a model the installed licence cannot hold: its size, the licence's limit and the fixes."""
     lim = licence_variable_limit(quadratic=quadratic, upto=max(min(n_vars, PROBE_CAP), 2))
     kind = "quadratic" if quadratic else "linear"
     lic = f"at most {lim} variables for a {kind} model" if lim is not None else "a smaller model"
@@ -166,7 +192,9 @@ def _limit_error(n_vars: int, n_cons: int, quadratic: bool) -> LicenceLimitError
     return LicenceLimitError(msg)
 
 
+# ---------------------------------------------------------------------------- translation
 def _to_gurobi(flat: FlatCQM, gp: Any) -> tuple[Any, list[Any]]:
+    """The gurobipy model of a flattened CQM and its variables (in ``flat.labels`` order)."""
     GRB = gp.GRB
     m = gp.Model(env=_env())
     vt = {"BINARY": GRB.BINARY, "INTEGER": GRB.INTEGER, "REAL": GRB.CONTINUOUS}
@@ -174,17 +202,24 @@ def _to_gurobi(flat: FlatCQM, gp: Any) -> tuple[Any, list[Any]]:
         m.addVar(lb=lo, ub=hi, vtype=vt[t], name=str(lab))
         for lab, t, lo, hi in zip(flat.labels, flat.vartypes, flat.lower, flat.upper, strict=True)
     ]
-    obj = gp.QuadExpr()
-    if flat.obj_linear:
-        obj.addTerms([b for _, b in flat.obj_linear], [xs[i] for i, _ in flat.obj_linear])
-    if flat.obj_quadratic:
-        q = flat.obj_quadratic
-        obj.addTerms([b for *_, b in q], [xs[i] for i, _, _ in q], [xs[j] for _, j, _ in q])
+
+    def quad_expr(lin: list[tuple[int, float]], quad: list[tuple[int, int, float]]) -> Any:
+        e = gp.QuadExpr()
+        if lin:
+            e.addTerms([b for _, b in lin], [xs[i] for i, _ in lin])
+        if quad:
+            e.addTerms([b for *_, b in quad], [xs[i] for i, _, _ in quad], [xs[j] for _, j, _ in quad])
+        return e
+
+    obj = quad_expr(flat.obj_linear, flat.obj_quadratic)
     obj.addConstant(flat.obj_offset)
     m.setObjective(obj, GRB.MINIMIZE)
     sense = {"<=": GRB.LESS_EQUAL, ">=": GRB.GREATER_EQUAL, "==": GRB.EQUAL}
-    for label, terms, s, rhs in flat.constraints:
-        e = gp.LinExpr([b for _, b in terms], [xs[i] for i, _ in terms])
-        m.addLConstr(e, sense[s], rhs, name=label)
+    for label, lin, quad, s, rhs in flat.constraints:
+        if quad:
+            m.addQConstr(quad_expr(lin, quad), sense[s], rhs, name=label)
+        else:
+            m.addLConstr(gp.LinExpr([b for _, b in lin], [xs[i] for i, _ in lin]), sense[s], rhs, name=label)
+    if flat.has_quadratic_constraints:
+        m.Params.NonConvex = 2  # products of binaries in a constraint are nonconvex
     return m, xs
-
