@@ -9,9 +9,11 @@ import h3.api.basic_int as h3i
 import numpy as np
 import numpy.typing as npt
 
-from arctic_core import geo
+from arctic_core import _jit, geo
 from arctic_core._types import CellArray, FloatArray, IntArray
+from arctic_core.config import EARTH_RADIUS_KM
 from arctic_core.errors import InvalidInputError
+from arctic_core.grid.neighbors import cell_centroids_fast, neighbor_arcs
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -102,18 +104,9 @@ def build_graph(cells: npt.ArrayLike) -> CellGraph:
     if len(res) != 1:
         msg = f"all cells must share one H3 resolution, found {sorted(res)}"
         raise InvalidInputError(msg)
-    ll = np.array([h3i.cell_to_latlng(int(x)) for x in c], dtype=np.float64)
-    lat, lng = ll[:, 0], geo.wrap_lng(ll[:, 1])
-    # neighbours: h3 has no vectorised call; one grid_disk per cell (pentagon-safe), then vectorised lookup
-    ring_lists = [h3i.grid_disk(int(x), 1) for x in c]
-    counts = np.fromiter((len(r) for r in ring_lists), dtype=np.int64, count=len(c))
-    nb = np.fromiter((y for r in ring_lists for y in r), dtype=np.uint64, count=int(counts.sum()))
-    src = np.repeat(np.arange(len(c), dtype=np.int64), counts)
-    pos = np.clip(np.searchsorted(c, nb), 0, len(c) - 1)
-    keep = (c[pos] == nb) & (pos != src)
-    arc_u, arc_v = src[keep], pos[keep].astype(np.int64)
-    order = np.lexsort((arc_v, arc_u))
-    return graph_from_arcs(c, lat, lng, arc_u[order], arc_v[order])
+    lat, lng = cell_centroids_fast(c)
+    arc_u, arc_v = neighbor_arcs(c)  # vectorised over the H3 index lattice, sorted by (u, v)
+    return graph_from_arcs(c, lat, geo.wrap_lng(lng), arc_u, arc_v)
 
 
 def graph_from_arcs(
@@ -130,16 +123,71 @@ def graph_from_arcs(
     neighbourhood (:func:`arctic_core.grid.sightlines.merge_arcs`) come back through here.
     """
     arc_u, arc_v = np.asarray(arc_u, dtype=np.int64), np.asarray(arc_v, dtype=np.int64)
-    arc_km = geo.haversine_km(lat[arc_u], lng[arc_u], lat[arc_v], lng[arc_v])
-    turn_a, turn_b = _turn_pairs(len(cells), arc_u, arc_v)
-    # turning angle = departure bearing of b at its tail - arrival bearing of a at its head;
-    # both are per-arc quantities, so the trigonometry runs once per arc, not once per turn
-    la_u, lo_u, la_v, lo_v = lat[arc_u], lng[arc_u], lat[arc_v], lng[arc_v]
-    arrive = geo.final_bearing_rad(la_u, lo_u, la_v, lo_v)
-    depart = geo.initial_bearing_rad(la_u, lo_u, la_v, lo_v)
-    tcos = np.cos(depart[turn_b] - arrive[turn_a])
-    geometry = arc_geometry(lat, lng, arc_u, arc_v)
+    xyz = geo.to_xyz(lat, lng)
+    a, b = xyz[arc_u], xyz[arc_v]
+    chord = b - a
+    chord_len = np.sqrt(np.einsum("ij,ij->i", chord, chord))
+    arc_km = 2.0 * EARTH_RADIUS_KM * np.arcsin(np.minimum(chord_len / 2.0, 1.0))
+    # turning angle at j = angle between the arrival tangent of a = (i, j) at j and the departure
+    # tangent of b = (j, k) at j. For unit tail x and head y of an arc, the great-circle tangent at
+    # the tail towards the head is y - (x.y) x and the arrival tangent at the head is (x.y) y - x:
+    # per-arc vectors, no trigonometry, one dot product per turn
+    dot = np.einsum("ij,ij->i", a, b)[:, None]
+    t_out = _unit(b - dot * a)
+    t_in = _unit(dot * b - a)
+    turn_a, turn_b, tcos = turns(len(cells), arc_u, arc_v, t_in, t_out)
+    mid = a + b
+    mid /= np.sqrt(np.einsum("ij,ij->i", mid, mid))[:, None]
+    chord /= np.maximum(chord_len, 1e-15)[:, None]
+    geometry = ArcGeometry(mid, chord)
     return CellGraph(cells, lat, lng, arc_u, arc_v, arc_km, turn_a, turn_b, tcos, geometry, via)
+
+
+#: Graphs with at least this many arcs build their turns with the compiled kernel (numba's import and
+#: cache load, ~0.5-1 s once per process, is more than the whole numpy construction below this size).
+KERNEL_MIN_ARCS = 1_000_000
+
+
+def turns(
+    n: int, arc_u: IntArray, arc_v: IntArray, t_in: FloatArray, t_out: FloatArray
+) -> tuple[IntArray, IntArray, FloatArray]:
+    """Turn pairs (a, b) sorted by (a, b) and cos of their turning angle from the arcs' unit tangents."""
+    kernel = _jit.compiled(_turns_impl) if len(arc_u) >= KERNEL_MIN_ARCS else None
+    if kernel is not None:
+        ptr = np.searchsorted(arc_u, np.arange(n + 1)).astype(np.int64)
+        return kernel(arc_u, arc_v, ptr, t_in, t_out)  # type: ignore[no-any-return]
+    turn_a, turn_b = _turn_pairs(n, arc_u, arc_v)
+    tcos = np.clip(np.einsum("ij,ij->i", t_in[turn_a], t_out[turn_b]), -1.0, 1.0)
+    return turn_a, turn_b, tcos
+
+
+def _turns_impl(arc_u, arc_v, ptr, t_in, t_out):  # type: ignore[no-untyped-def]
+    """Numba kernel of :func:`turns`: count, then fill, without per-turn temporaries."""
+    m = arc_u.shape[0]
+    total = 0
+    for a in range(m):
+        v = arc_v[a]
+        for b in range(ptr[v], ptr[v + 1]):
+            if arc_v[b] != arc_u[a]:
+                total += 1
+    ta = np.empty(total, dtype=np.int64)
+    tb = np.empty(total, dtype=np.int64)
+    tc = np.empty(total, dtype=np.float64)
+    k = 0
+    for a in range(m):
+        v = arc_v[a]
+        for b in range(ptr[v], ptr[v + 1]):
+            if arc_v[b] != arc_u[a]:
+                d = t_in[a, 0] * t_out[b, 0] + t_in[a, 1] * t_out[b, 1] + t_in[a, 2] * t_out[b, 2]
+                ta[k] = a
+                tb[k] = b
+                tc[k] = min(1.0, max(-1.0, d))
+                k += 1
+    return ta, tb, tc
+
+
+def _unit(v: FloatArray) -> FloatArray:
+    return v / np.maximum(np.sqrt(np.einsum("ij,ij->i", v, v)), 1e-300)[:, None]
 
 
 def _turn_pairs(n: int, arc_u: IntArray, arc_v: IntArray) -> tuple[IntArray, IntArray]:
