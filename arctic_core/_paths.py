@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import importlib.resources
 import os
+import tempfile
 from pathlib import Path
+from typing import Any
 
 
 def cache_dir() -> Path:
@@ -22,3 +25,27 @@ def assets_dir() -> Path:
     install and a wheel (the repository's top-level ``assets`` is a link to it).
     """
     return Path(str(importlib.resources.files("arctic_core") / "assets"))
+
+
+def write_npz(path: str | os.PathLike[str], *, compressed: bool = True, **arrays: Any) -> Path:
+    """Write a numpy ``.npz`` atomically: a uniquely named temporary file in the same folder, then os.replace.
+
+    Two processes building the same cache each write their own temporary file; readers see
+    the old file or a whole new one. Raises OSError (the temporary file is removed).
+    """
+    import numpy as np
+
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            (np.savez_compressed if compressed else np.savez)(fh, **arrays)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return target

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
 import logging
 import time
@@ -11,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from arctic_core.errors import ArcticCoreError
+from arctic_core.io.atomic import atomic_write_text
 from arctic_core.routing.metrics import evaluate_route
 from arctic_core.routing.model import NO_PRUNING, Pruning, build_cqm
 from arctic_core.routing.problem import RoutingProblem
@@ -89,21 +91,18 @@ def compare(
 
 
 def rows_to_csv(rows: Sequence[dict[str, Any]], path: str | Path) -> Path:
-    """Write the rows as CSV (columns in :data:`COLUMNS` order)."""
-    p = Path(path)
-    with p.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(COLUMNS), extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in COLUMNS})
-    return p
+    """Write the rows as CSV (columns in :data:`COLUMNS` order), atomically (an old file survives a failure)."""
+    buf = io.StringIO(newline="")
+    w = csv.DictWriter(buf, fieldnames=list(COLUMNS), extrasaction="ignore")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in COLUMNS})
+    return atomic_write_text(path, buf.getvalue())
 
 
 def rows_to_json(rows: Sequence[dict[str, Any]], path: str | Path, *, meta: dict[str, Any] | None = None) -> Path:
-    """Write ``{"meta": ..., "rows": [...]}`` as JSON."""
-    p = Path(path)
-    p.write_text(json.dumps({"meta": meta or {}, "rows": list(rows)}, indent=1, default=str))
-    return p
+    """Write ``{"meta": ..., "rows": [...]}`` as JSON, atomically (an old file survives a failure)."""
+    return atomic_write_text(path, json.dumps({"meta": meta or {}, "rows": list(rows)}, indent=1, default=str))
 
 
 def format_table(rows: Sequence[dict[str, Any]]) -> str:

@@ -149,6 +149,9 @@ WEIGHT_SPECS: tuple[WeightSpec, ...] = (
 
 _SPEC_BY_NAME = {s.name: s for s in WEIGHT_SPECS}
 
+#: Largest accepted ``max_thick_m`` (m): no sea ice is thicker (30 m is the readers' plausibility bound).
+MAX_THICK_LIMIT_M = 30.0
+
 
 @dataclasses.dataclass(frozen=True, slots=True, kw_only=True)
 class Weights:
@@ -186,11 +189,14 @@ class Weights:
             if not math.isfinite(value):
                 msg = f"weight `{spec.name}` must be finite, got {value!r}"
                 raise InvalidInputError(msg)
-            if value < 0:
-                msg = f"weight `{spec.name}` must be >= 0, got {value!r} (allowed {spec.low}..{spec.high})"
+            if not spec.low <= value <= spec.high:
+                msg = (f"weight `{spec.name}` = {value!r} is outside its range {spec.low:g}..{spec.high:g} "
+                       f"[{spec.unit}]; see `arctic-route weights` for every range")
                 raise InvalidInputError(msg)
-        if self.H <= 0:
-            msg = f"weight `H` must be > 0 so every arc costs something, got {self.H!r}"
+        if isinstance(self.max_thick_m, bool) or not isinstance(self.max_thick_m, (int, float)) or not (
+                math.isfinite(self.max_thick_m) and 0 <= self.max_thick_m <= MAX_THICK_LIMIT_M):
+            msg = (f"`max_thick_m` must be a thickness 0..{MAX_THICK_LIMIT_M:g} m (0 = no limit), "
+                   f"got {self.max_thick_m!r}")
             raise InvalidInputError(msg)
         for name in ("L_min", "L_max"):
             value = getattr(self, name)
@@ -200,9 +206,6 @@ class Weights:
             object.__setattr__(self, name, int(value))
         if self.L_max and self.L_min > self.L_max:
             msg = f"`L_min` ({self.L_min}) must not exceed `L_max` ({self.L_max}); set L_max = 0 for no upper bound"
-            raise InvalidInputError(msg)
-        if not 0 < self.warn_percentile < 100:
-            msg = f"`warn_percentile` must lie in (0, 100), got {self.warn_percentile!r}"
             raise InvalidInputError(msg)
         if not isinstance(self.conc_direction, ConcDirection):
             try:
@@ -246,3 +249,29 @@ def weight_spec(name: str) -> WeightSpec:
 EARTH_RADIUS_KM = 6371.0
 CARGO_T = 50_000.0
 CO2_G_PER_TKM = 10.0
+
+
+#: Largest grid a build may have, in H3 cells of the AOI (estimated from its area before any grid work,
+#: see :func:`arctic_core.grid.cells.estimate_cell_count`). The paper's corridor at res 7 is ~0.78 M by
+#: that estimate (builds in ~15 s and ~1.3 GB); larger AOIs are refused with the estimate and a
+#: suggestion. Override with the environment variable :data:`MAX_CELLS_ENV`.
+DEFAULT_MAX_CELLS = 1_500_000
+MAX_CELLS_ENV = "ARCTIC_ROUTE_MAX_CELLS"
+
+
+def max_cells() -> int:
+    """The cell limit of a build: ``$ARCTIC_ROUTE_MAX_CELLS`` if set (a whole number >= 1), else the default."""
+    import os
+
+    raw = os.environ.get(MAX_CELLS_ENV)
+    if raw is None or not raw.strip():
+        return DEFAULT_MAX_CELLS
+    try:
+        value = float(raw.strip().replace("_", ""))
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value) or value < 1 or value != int(value):
+        msg = (f"environment variable {MAX_CELLS_ENV}={raw!r} is not a whole number of cells >= 1; "
+               f"set it like {MAX_CELLS_ENV}=3000000 or unset it for the default {DEFAULT_MAX_CELLS:,}")
+        raise InvalidInputError(msg)
+    return int(value)

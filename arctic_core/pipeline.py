@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from arctic_core import geo
-from arctic_core._paths import cache_dir
+from arctic_core._paths import cache_dir, write_npz
 from arctic_core.config import Weights
 from arctic_core.errors import InvalidInputError
 from arctic_core.grid import aoi as aoi_mod
@@ -224,7 +224,12 @@ GRAPH_CACHE_VERSION = 1
 
 @functools.lru_cache(maxsize=8)
 def sea_graph(aoi: aoi_mod.AOI, res: int) -> graph.CellGraph:
-    """Sea cells of an AOI as a CellGraph (cached per AOI and resolution; large ones on disk too)."""
+    """Sea cells of an AOI as a CellGraph (cached per AOI and resolution; large ones on disk too).
+
+    The AOI's size is checked before any grid work (:func:`arctic_core.grid.cells.check_cell_budget`);
+    progress goes to the callback of the enclosing :func:`arctic_core.grid.cells.progress_scope`.
+    The on-disk graph is written atomically under a unique temporary name.
+    """
     import hashlib
 
     from arctic_core.grid import cells as grid
@@ -239,15 +244,14 @@ def sea_graph(aoi: aoi_mod.AOI, res: int) -> graph.CellGraph:
             with np.load(path, allow_pickle=False) as z:
                 if np.array_equal(z["cells"], cells):
                     return graph.graph_from_arcs(cells, z["lat"], z["lng"], z["arc_u"], z["arc_v"])
-        except (OSError, ValueError, KeyError):
+        except (OSError, ValueError, KeyError, EOFError):
             log.warning("ignoring unreadable graph cache %s", path)
+    grid.report(None, 0.0, f"graph of {len(cells):,} sea cells: neighbours and turns")  # a long stage
     G = graph.build_graph(cells)
+    grid.report(None, 1.0, f"graph of {len(cells):,} sea cells: neighbours and turns")
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp.npz")
-        np.savez(tmp, cells=G.cells, lat=G.lat, lng=G.lng, arc_u=G.arc_u.astype(np.int32),
-                 arc_v=G.arc_v.astype(np.int32))
-        tmp.replace(path)
+        write_npz(path, compressed=False, cells=G.cells, lat=G.lat, lng=G.lng,
+                  arc_u=G.arc_u.astype(np.int32), arc_v=G.arc_v.astype(np.int32))
     except OSError as exc:  # a read-only cache only costs time
         log.warning("could not cache the graph in %s: %s", path, exc)
     return G
@@ -284,22 +288,34 @@ def ice_data(data_path: str | None, var_map: str | None, mtime: float | None, bb
 
 @functools.lru_cache(maxsize=8)
 def cell_features(aoi: aoi_mod.AOI, res: int, data_path: str | None, var_map: str | None, mtime: float | None) -> Any:
-    """F[cell, variable, day] of the AOI's sea cells (kept on disk too, keyed by AOI, res and data file)."""
+    """F[cell, variable, day] of the AOI's sea cells (kept on disk too, keyed by AOI, res and data file).
+
+    The key includes the reader's version (:data:`arctic_core.data.variables.READER_VERSION`), so
+    features read under older sanity rules are not reused; the cache file is written atomically.
+    """
     import hashlib
 
-    from arctic_core.data import features
+    from arctic_core.data import features, variables
     from arctic_core.data import scenario as synth
+    from arctic_core.grid import cells as grid
 
     G = sea_graph(aoi, res)
     path = Path(data_path) if data_path else synth.write_default_scenario()
-    st = path.stat()
+    try:
+        st = path.stat()
+    except OSError as exc:
+        msg = f"--data {str(path)!r}: cannot read the file ({exc.strerror or exc}); give the path of a NetCDF file"
+        raise InvalidInputError(msg) from None
     key = "|".join(map(str, (aoi.key, res, path.resolve(), st.st_mtime_ns, st.st_size, var_map,
-                             features.FEATURES_CACHE_VERSION)))
+                             features.FEATURES_CACHE_VERSION, variables.READER_VERSION)))
     cached = cache_dir() / "features" / f"{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
     found = features.load_features(cached, G.cells)
     if found is not None:
         return found
+    long = G.n_nodes >= GRAPH_CACHE_MIN_CELLS  # announced at once (fraction 0) only when it takes seconds
+    grid.report(None, 0.0 if long else 0.01, f"ice features of {G.n_nodes:,} cells: reading the data")
     F = features.map_features(ice_data(data_path, var_map, mtime, aoi_bbox(aoi)), G.cells)
+    grid.report(None, 1.0, f"ice features of {G.n_nodes:,} cells: done")
     try:
         features.save_features(F, cached)
     except OSError as exc:  # a read-only cache only costs time

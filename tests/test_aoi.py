@@ -192,3 +192,22 @@ def test_crosses_antimeridian_helper():
     assert A.crosses_antimeridian([np.array(square(170, 60, -170, 70), dtype=float)])
     assert not A.crosses_antimeridian([np.array(square(-175, 60, -160, 70), dtype=float)])
     assert not A.crosses_antimeridian([np.array(square(170, 60, 190, 70), dtype=float)])  # already unwrapped
+
+
+
+def test_a_ring_drawn_in_steps_across_0_is_wide_not_crossing():
+    xs = np.linspace(-180.0, 100.0, 29)
+    ring = np.array([[x, 74.0] for x in xs] + [[x, 78.0] for x in xs[::-1]] + [[-180.0, 74.0]])
+    assert not A.crosses_antimeridian([ring])  # no step > 180°: a 280° wide polygon
+    a = A.aoi_from_geojson(poly(ring.tolist()))
+    assert a.bounds[0] == -180.0 and a.lng_span_deg == pytest.approx(280.0)
+    halves = [np.array(square(170, 60, 180, 70), dtype=float), np.array(square(-180, 60, -170, 70), dtype=float)]
+    assert A.crosses_antimeridian(halves)  # RFC 7946 halves still join
+
+
+def test_polygon_area_matches_the_sphere():
+    a = A.AOI("band", shapely.box(0.0, 70.0, 90.0, 80.0))
+    exact = 6371.0088**2 * np.radians(90.0) * (np.sin(np.radians(80.0)) - np.sin(np.radians(70.0)))
+    assert a.area_km2 == pytest.approx(exact, rel=1e-9)
+    unwrapped = A.aoi_from_geojson(poly(square(170, 68, -170, 74)))
+    assert unwrapped.area_km2 == pytest.approx(A.polygon_area_km2(shapely.box(170, 68, 190, 74)))

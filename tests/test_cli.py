@@ -94,6 +94,14 @@ def test_weights_listing(capsys) -> None:
         (["route", "--data", "/nonexistent.nc"], "not found"),
         (["route", "--solver", "nope"], "nope"),
         (["grid", "--out", "x.txt"], ".geojson"),
+        (["route", "--from", "65.9,181"], "longitude 181 is outside -180..180"),
+        (["route", "--to", ""], "--to is empty"),
+        (["route", "--preset", ""], "--preset is empty"),
+        (["route", "--res", "3"], "res 3 is not offered"),
+        (["route", "--weights", "K_safety=1000"], "range 0..100"),
+        (["route", "--out", ""], "--out is empty"),
+        (["compare", "--solvers", "exact,nope"], "nope"),
+        (["data", "inspect", "x.nc", "--percentile", "nan"], "--percentile must be 1..99"),
     ],
 )
 def test_bad_input_exit_2_with_message(argv, match, capsys) -> None:

@@ -56,3 +56,34 @@ def test_weight_spec_lookup() -> None:
     assert weight_spec("W_turn").group == "Geometry"
     with pytest.raises(InvalidInputError):
         weight_spec("nope")
+
+
+@pytest.mark.parametrize("spec", WEIGHT_SPECS, ids=lambda s: s.name)
+def test_weights_outside_their_documented_range_are_rejected_with_it(spec) -> None:
+    above = spec.high + max(1.0, abs(spec.high))
+    with pytest.raises(InvalidInputError, match=rf"`{spec.name}` = .* outside its range {spec.low:g}\.\.{spec.high:g}"):
+        Weights(**{spec.name: above})
+    if spec.low > 0:
+        with pytest.raises(InvalidInputError, match=spec.name):
+            Weights(**{spec.name: spec.low / 2})
+    for edge in (spec.low, spec.high):  # the bounds themselves are allowed (L_min <= L_max kept)
+        extra = {"L_max": 0} if spec.name == "L_min" else {}
+        assert getattr(Weights(**{spec.name: edge}, **extra), spec.name) == edge
+
+
+@pytest.mark.parametrize("bad", [-1.0, math.nan, 31.0, True])
+def test_max_thick_m_is_a_thickness(bad: float) -> None:
+    with pytest.raises(InvalidInputError, match="max_thick_m"):
+        Weights(max_thick_m=bad)
+
+
+def test_max_cells_default_and_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    from arctic_core import config
+
+    monkeypatch.delenv(config.MAX_CELLS_ENV, raising=False)
+    assert config.max_cells() == config.DEFAULT_MAX_CELLS == 1_500_000
+    monkeypatch.setenv(config.MAX_CELLS_ENV, "3_000_000")
+    assert config.max_cells() == 3_000_000
+    monkeypatch.setenv(config.MAX_CELLS_ENV, "lots")
+    with pytest.raises(InvalidInputError, match="ARCTIC_ROUTE_MAX_CELLS='lots'"):
+        config.max_cells()

@@ -173,7 +173,7 @@ def test_real_topaz_laptev() -> None:
 
 
 def test_nan_land_of_the_product_is_not_filled_from_far_points(tmp_path: Path) -> None:
-    """A NaN block (the product's land mask) inside the grid: cells under it are flagged no_data, not silently filled."""
+    """A NaN block (the product's land mask) inside the grid: cells under it are flagged no_data, not filled."""
     ds = make_ice_dataset(3, (41, 81), "open_water", bbox=(70.0, 75.0, 30.0, 50.0), days=1)
     thick = ds["sithick"].values
     thick[:, 10:30, 20:60] = np.nan  # 2.5 deg x 10 deg of "land" in the product

@@ -13,7 +13,8 @@ import pytest
 import xarray as xr
 
 from arctic_core.cli import data as cli_data
-from arctic_core.data.icedata import CANONICAL, PLACEHOLDER_DATE, inspect_ice_file, open_ice_dataset, parse_var_map
+from arctic_core.data.icedata import CANONICAL, PLACEHOLDER_DATE, open_ice_dataset, parse_var_map
+from arctic_core.data.inspect import inspect_ice_file
 from arctic_core.data.scenario import make_ice_dataset
 from arctic_core.errors import DataError, InvalidInputError
 
@@ -441,3 +442,69 @@ def test_real_topaz_inspect() -> None:
     json.dumps(info)
     assert info["group"] == "data" and info["n_ice_covered_points"] > 1000
     assert "hice" in info["file_variables"]
+
+
+# ----------------------------------------------------------------------------- input sanity
+
+
+def test_negative_thickness_is_no_data_with_a_count(tmp_path: Path) -> None:
+    src = base()
+    src["sithick"][:, 0, :3] = -1.0  # not physical: 6 values over 2 days
+    src["sithick"][:, 1, :2] = -0.004  # numerical noise: read as 0
+    ice = open_ice_dataset(write(src, tmp_path))
+    h = ice.ds["thickness_m"].values
+    assert np.isnan(h[:, 0, :3]).all() and (h[:, 1, :2] == 0).all()
+    assert any("has 6 negative values (min -1 m)" in w and "no data" in w for w in ice.warnings), ice.warnings
+    assert any("4 slightly negative" in n for n in ice.notes), ice.notes
+
+
+def test_negative_snow_and_age_too(tmp_path: Path) -> None:
+    src = base()
+    src["sisnthick"][0, 0, 0] = -0.5
+    src["siage"][0, 0, 0] = -2.0
+    ice = open_ice_dataset(write(src, tmp_path))
+    assert sum("negative values" in w for w in ice.warnings) == 2
+
+
+@pytest.mark.parametrize("value", [1.2, -0.3])
+def test_concentration_outside_0_1_is_refused_with_a_count(tmp_path: Path, value: float) -> None:
+    src = base()
+    src["siconc"][:, 0, :] = value
+    with pytest.raises(DataError, match=r"siconc \(concentration\) with units '1' has 16 values outside 0\.\.1"):
+        open_ice_dataset(write(src, tmp_path))
+
+
+def test_concentration_rounding_is_clipped_with_a_note(tmp_path: Path) -> None:
+    src = base()
+    src["siconc"][0, 0, :3] = 1.004
+    ice = open_ice_dataset(write(src, tmp_path))
+    assert float(ice.ds["conc_frac"].max()) <= 1.0
+    assert any("3 concentration values" in n and "clipped" in n for n in ice.notes)
+
+
+def test_swapped_latitude_and_longitude(tmp_path: Path) -> None:
+    src = make_ice_dataset(7, (6, 8), "antimeridian")  # longitudes 170..190
+    swapped = src.rename({"latitude": "t"}).rename({"longitude": "latitude"}).rename({"t": "longitude"})
+    for v in ("latitude", "longitude"):
+        swapped[v].attrs = {}
+    with pytest.raises(DataError, match=r"latitude 'latitude' has 8 values outside -90\.\.90.*swapped"):
+        open_ice_dataset(write(swapped.transpose("time", "longitude", "latitude"), tmp_path))
+
+
+def test_duplicated_and_unsorted_time_are_fixed_with_warnings(tmp_path: Path) -> None:
+    src = make_ice_dataset(7, (6, 8), "checkerboard", days=4)
+    shuffled = src.isel(time=[2, 0, 1, 3, 0])  # out of order, and 2024-01-01 twice
+    ice = open_ice_dataset(write(shuffled, tmp_path))
+    assert ice.dates == tuple(dt.date(2024, 1, d) for d in (1, 2, 3, 4))
+    np.testing.assert_allclose(ice.ds["thickness_m"].values, src["sithick"].values, atol=1e-3)
+    assert any("not in date order (2 step(s) go back in time)" in w for w in ice.warnings), ice.warnings
+    assert any("1 time step(s) repeat a date" in w for w in ice.warnings), ice.warnings
+    info = inspect_ice_file(write(shuffled, tmp_path, "again.nc"))
+    assert sum("date" in w for w in info["warnings"]) == 2
+
+
+def test_dates_beyond_year_9999_are_a_data_error(tmp_path: Path) -> None:
+    src = base().drop_vars("time").isel(time=0).expand_dims(time=[0])
+    src["time"].attrs = {"units": "days since 10000-01-01"}
+    with pytest.raises(DataError, match=r"years 1\.\.9999"):
+        open_ice_dataset(write(src, tmp_path))

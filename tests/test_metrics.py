@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from pyproj import Geod
 
 from arctic_core.config import Weights
@@ -12,7 +11,6 @@ from arctic_core.errors import InvalidInputError
 from arctic_core.routing.metrics import evaluate_route
 from arctic_core.solvers.exact import solve_exact
 from factories import make_problem
-
 
 SPHERE = Geod(a=6_371_000.0, b=6_371_000.0)
 

@@ -1,12 +1,232 @@
-"""Options shared by the commands that define a routing instance, and their parsing into a RouteRequest."""
+"""Options shared by the commands that define a routing instance, and their parsing into a RouteRequest.
+
+Also the checks every command makes before any work: output paths (:func:`check_out_path`),
+empty option values (:func:`nonempty`), positions (:func:`parse_point`), resolutions
+(:func:`check_res`), positive numbers (:func:`positive_number`), and the stderr progress line of
+long builds (:class:`ProgressLine`).
+"""
 
 from __future__ import annotations
 
 import argparse
-from typing import Any
+import contextlib
+import math
+import os
+import stat
+import sys
+import tempfile
+import time
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any, TextIO
 
 from arctic_core.config import WEIGHT_SPECS, ConcDirection, Weights
 from arctic_core.errors import InvalidInputError
+
+#: Resolutions the CLI offers. Res 3 is not offered: its cells (~12,400 km², ~120 km apart) are wider
+#: than the straits of every preset (the default start lies 189-246 km from the nearest res-3 sea
+#: cell, and on nsr/large start and goal fall in different water bodies), so no preset can be routed.
+CLI_MIN_RES, CLI_MAX_RES = 4, 7
+RES_HELP = f"H3 resolution {CLI_MIN_RES}..{CLI_MAX_RES} (default 5, the paper's)"
+_RES3_WHY = ("res 3 is not offered: its cells are ~120 km apart, wider than the straits of the Northern Sea Route, "
+             "so no preset start or goal has a sea cell within reach")
+
+
+def check_res(res: Any, option: str = "--res") -> int:
+    """The resolution as an int, else InvalidInputError naming the allowed range (and why not 3)."""
+    if isinstance(res, bool) or not isinstance(res, int) or not CLI_MIN_RES <= res <= CLI_MAX_RES:
+        why = f"; {_RES3_WHY}" if res == 3 else ""
+        msg = f"{option} must be an H3 resolution {CLI_MIN_RES}..{CLI_MAX_RES} (the paper uses 5), got {res!r}{why}"
+        raise InvalidInputError(msg)
+    return int(res)
+
+
+def nonempty(value: str | None, option: str, what: str, *, required: bool = False) -> str | None:
+    """``value`` stripped, None when the option was not given; an error for an empty or blank value."""
+    if value is None:
+        return None
+    text = str(value).strip()
+    if not text:
+        rest = "" if required else ", or leave the option out for the default"
+        msg = f"{option} is empty; give {what}{rest}"
+        raise InvalidInputError(msg)
+    return text
+
+
+def positive_number(value: float | None, option: str, *, low: float = 0.0, high: float = math.inf,
+                    unit: str = "") -> float | None:
+    """A finite number > ``low`` and <= ``high`` (None passes); else InvalidInputError with the range."""
+    if value is None:
+        return None
+    if not (math.isfinite(value) and low < value <= high):
+        top = "" if math.isinf(high) else f" and at most {high:g}"
+        msg = f"{option} must be a finite number above {low:g}{top}{unit}, got {value!r}"
+        raise InvalidInputError(msg)
+    return float(value)
+
+
+def whole_number(value: int | None, option: str, low: int, high: int, what: str) -> int | None:
+    """An int in ``low..high`` (None passes); else InvalidInputError with the range."""
+    if value is None:
+        return None
+    if not low <= value <= high:
+        msg = f"{option} must be {low}..{high} ({what}), got {value!r}"
+        raise InvalidInputError(msg)
+    return int(value)
+
+
+def parse_point(text: str | None, option: str) -> tuple[float, float] | None:
+    """'LAT,LON' in degrees: latitude -90..90, longitude -180..180 (no silent wrapping); None passes."""
+    raw = nonempty(text, option, "a position LAT,LON such as 65.9,-169.0")
+    if raw is None:
+        return None
+    parts = [p.strip() for p in raw.split(",")]
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        lat, lng = (float(p) for p in parts)
+    except ValueError:
+        msg = f"{option} must look like LAT,LON in decimal degrees (e.g. 65.9,-169.0), got {text!r}"
+        raise InvalidInputError(msg) from None
+    if not (math.isfinite(lat) and math.isfinite(lng)):
+        msg = f"{option} must be finite numbers LAT,LON, got {text!r}"
+        raise InvalidInputError(msg)
+    if not -90.0 <= lat <= 90.0:
+        hint = " (the order is LAT,LON: were they swapped?)" if -90.0 <= lng <= 90.0 < abs(lat) <= 180.0 else ""
+        msg = f"{option} latitude {lat:g} is outside -90..90{hint}"
+        raise InvalidInputError(msg)
+    if not -180.0 <= lng <= 180.0:
+        east = (lng + 180.0) % 360.0 - 180.0
+        msg = (f"{option} longitude {lng:g} is outside -180..180; write it as {east:g} "
+               "(east positive, west negative)")
+        raise InvalidInputError(msg)
+    return lat, lng
+
+
+def check_out_path(path: str | os.PathLike[str] | None, option: str,
+                   suffixes: Sequence[str] | None = None) -> Path | None:
+    """Check an output path before any work: a file name, allowed extension, writable folder.
+
+    Refused: an empty name, an extension not in ``suffixes``, a directory, a device, pipe or
+    socket (e.g. ``/dev/full``), a missing folder or one that is a file, and a folder where a
+    test file cannot be created (e.g. under ``/proc``, read-only, no permission). Nothing at
+    ``path`` is touched; the command later writes atomically (temporary file + rename).
+    """
+    if path is None:
+        return None
+    text = str(path)
+    if not text.strip():
+        allowed = f" ending in {', '.join(suffixes)}" if suffixes else ""
+        msg = f"{option} is empty; give a file name{allowed}"
+        raise InvalidInputError(msg)
+    p = Path(text)
+    if p.is_dir():
+        example = p / f"out{suffixes[0] if suffixes else ''}"
+        msg = f"{option} {text!r} is a directory, not a file; give a file name such as {example}"
+        raise InvalidInputError(msg)
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        msg = (f"{option} {text!r}: unknown file type {p.suffix or '(no extension)'}; "
+               f"the name must end in {', '.join(suffixes)}")
+        raise InvalidInputError(msg)
+    parent = p.parent
+    for up in (parent, *parent.parents):  # the nearest existing ancestor must be a folder
+        if up.exists():
+            if not up.is_dir():
+                msg = f"{option} {text!r}: {str(up)!r} is a file, not a folder; choose a path inside a folder"
+                raise InvalidInputError(msg)
+            break
+    if not parent.exists():
+        msg = f"{option} {text!r}: the folder {str(parent)!r} does not exist; create it first or choose another folder"
+        raise InvalidInputError(msg)
+    try:
+        mode = os.stat(p).st_mode
+    except FileNotFoundError:
+        mode = None
+    except OSError as exc:
+        msg = f"{option} {text!r}: cannot use this path ({exc.strerror or exc}); choose another file"
+        raise InvalidInputError(msg) from None
+    if mode is not None and not stat.S_ISREG(mode):
+        msg = (f"{option} {text!r} is not a regular file (a device, pipe or socket); "
+               "give the name of a file in a writable folder")
+        raise InvalidInputError(msg)
+    try:
+        fd, probe = tempfile.mkstemp(dir=parent, prefix=f".{p.name}.", suffix=".probe")
+    except OSError as exc:
+        msg = (f"{option} {text!r}: cannot create files in {str(parent)!r} ({exc.strerror or exc}); "
+               "choose a writable folder")
+        raise InvalidInputError(msg) from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(probe)
+    return p
+
+
+class ProgressLine:
+    """A progress callback ``(fraction, message)`` that draws one line on stderr for long builds.
+
+    A stage is named by the message up to its first colon. A stage announced with fraction 0
+    (the library does so only for stages it knows are long) is shown at once; other stages
+    only once they have run ``delay_s`` seconds, so quick builds print nothing. On a terminal
+    the line is redrawn in place; otherwise a line is printed at most every ``every_s``
+    seconds and when a shown stage finishes.
+    """
+
+    #: Default quiet time of a stage (s) and, off a terminal, the time between printed lines.
+    DELAY_S = 1.0
+    EVERY_S = 5.0
+
+    def __init__(self, stream: TextIO | None = None, *, delay_s: float | None = None,
+                 every_s: float | None = None) -> None:
+        self.stream = stream if stream is not None else sys.stderr
+        self.delay_s = self.DELAY_S if delay_s is None else delay_s
+        self.every_s = self.EVERY_S if every_s is None else every_s
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self._stage: str | None = None
+        self._t0 = self._last = 0.0
+        self._shown = False
+
+    def __call__(self, fraction: float, message: str) -> None:
+        now = time.monotonic()
+        stage = message.split(":", 1)[0]
+        if stage != self._stage:
+            self._end()
+            self._stage, self._t0, self._last, self._shown = stage, now, -math.inf, False
+        done = fraction >= 1.0
+        announced = fraction <= 0.0 and not self._shown
+        if not (announced or self._shown or now - self._t0 >= self.delay_s):
+            return
+        if self._shown and not done and now - self._last < (0.2 if self.tty else self.every_s):
+            return
+        line = f"progress: {message} {100.0 * fraction:3.0f}%"
+        self.stream.write("\r" + line.ljust(79) if self.tty else line + "\n")
+        self.stream.flush()
+        self._shown, self._last = True, now
+        if done:
+            self._end()
+            self._stage = None
+
+    def _end(self) -> None:
+        if self.tty and self._shown:
+            self.stream.write("\n")
+            self.stream.flush()
+        self._shown = False
+
+    def close(self) -> None:
+        """End a line left open on a terminal."""
+        self._end()
+
+
+@contextlib.contextmanager
+def progress_to_stderr() -> Iterator[ProgressLine]:
+    """Show the progress of long builds started inside the block on stderr."""
+    from arctic_core.grid.cells import progress_scope
+
+    line = ProgressLine()
+    try:
+        with progress_scope(line):
+            yield line
+    finally:
+        line.close()
 
 
 def add_instance_options(p: argparse.ArgumentParser) -> None:
@@ -16,7 +236,7 @@ def add_instance_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--aoi", default=None, metavar="FILE.geojson", help="AOI polygon as GeoJSON (overrides --preset)")
     g.add_argument("--from", dest="start", default=None, metavar="LAT,LON", help="start point (default: the AOI's)")
     g.add_argument("--to", dest="goal", default=None, metavar="LAT,LON", help="goal point (default: the AOI's)")
-    g.add_argument("--res", type=int, default=5, help="H3 resolution 3..7 (default 5)")
+    g.add_argument("--res", type=int, default=5, help=RES_HELP)
     g.add_argument("--data", default=None, metavar="FILE.nc", help="CMEMS-style NetCDF (default: embedded scenario)")
     g.add_argument(
         "--var-map",
@@ -59,15 +279,24 @@ def add_instance_options(p: argparse.ArgumentParser) -> None:
 
 
 def parse_weights(text: str | None, conc_direction: str | None = None) -> Weights:
-    """Parse 'NAME=VALUE,...' into Weights (unknown names and bad numbers are errors)."""
+    """Parse 'NAME=VALUE,...' into Weights (unknown names, bad numbers, values out of range are errors)."""
     values: dict[str, Any] = {}
+    example = "e.g. W_turn=10,K_safety=20 (see `arctic-route weights`)"
+    if text is not None:
+        nonempty(text, "--weights", f"NAME=VALUE pairs, {example}")
     for item in (text or "").split(","):
         if not item.strip():
             continue
-        if "=" not in item:
-            msg = f"--weights expects NAME=VALUE pairs separated by commas, got {item!r}"
+        if item.count("=") != 1:
+            msg = f"--weights expects NAME=VALUE pairs separated by commas, {example}; got {item.strip()!r}"
             raise InvalidInputError(msg)
         k, v = (x.strip() for x in item.split("=", 1))
+        if not k:
+            msg = f"--weights item {item.strip()!r} has no weight name; {example}"
+            raise InvalidInputError(msg)
+        if k in values:
+            msg = f"--weights sets {k} twice; give each weight once"
+            raise InvalidInputError(msg)
         try:
             values[k] = float(v)
         except ValueError:
@@ -78,25 +307,68 @@ def parse_weights(text: str | None, conc_direction: str | None = None) -> Weight
     return Weights.from_mapping(values)
 
 
-def request_from_args(args: argparse.Namespace) -> Any:
-    """RouteRequest from parsed instance options."""
-    from arctic_core.pipeline import RouteRequest, parse_latlng
+def check_aoi_args(args: argparse.Namespace) -> tuple[str | None, str | None]:
+    """(preset, aoi path) of ``--preset`` / ``--aoi``: no empty values, an existing AOI file."""
+    preset = nonempty(args.preset, "--preset", "a preset name (nsr, small, medium, large)")
+    aoi = nonempty(args.aoi, "--aoi", "the path of a GeoJSON polygon")
+    if aoi is not None:
+        p = Path(aoi)
+        if not p.exists():
+            msg = f"--aoi {aoi!r}: file not found; give the path of a GeoJSON polygon"
+            raise InvalidInputError(msg)
+        if not p.is_file():
+            msg = f"--aoi {aoi!r} is not a file (a directory?); give the path of a GeoJSON polygon"
+            raise InvalidInputError(msg)
+        return None, aoi
+    return preset, None
 
+
+def check_data_args(args: argparse.Namespace) -> tuple[str | None, str | None, str | None]:
+    """(data path, var map, date) of ``--data`` / ``--var-map`` / ``--date``: no empty values, an existing file."""
+    data = nonempty(args.data, "--data", "the path of a NetCDF file")
+    var_map = nonempty(args.var_map, "--var-map", "FILE_NAME=CMEMS_NAME pairs such as cice=siconc,hice=sithick")
+    date = nonempty(args.date, "--date", "a day YYYY-MM-DD of the data")
+    if data is not None:
+        p = Path(data)
+        if not p.exists():
+            msg = f"--data {data!r}: file not found; give the path of a NetCDF file"
+            raise InvalidInputError(msg)
+        if not p.is_file():
+            msg = f"--data {data!r} is not a file (a directory?); give the path of a NetCDF file"
+            raise InvalidInputError(msg)
+    if var_map is not None:
+        from arctic_core.data.icedata import parse_var_map
+
+        parse_var_map(var_map)
+    return data, var_map, date
+
+
+def request_from_args(args: argparse.Namespace) -> Any:
+    """RouteRequest from parsed instance options (every value checked, empty values refused)."""
+    from arctic_core.pipeline import RouteRequest
+
+    preset, aoi = check_aoi_args(args)
+    data, var_map, date = check_data_args(args)
+    depart = nonempty(args.depart, "--depart", "a departure time YYYY-MM-DDTHH:MM (UTC)")
+    if depart is not None:
+        from arctic_core.routing.sailing import parse_depart
+
+        parse_depart(depart, None)
     return RouteRequest(
-        preset=args.preset if args.aoi is None else None,
-        aoi_path=args.aoi,
-        res=args.res,
-        start=parse_latlng(args.start, "--from") if args.start else None,
-        goal=parse_latlng(args.goal, "--to") if args.goal else None,
-        data_path=args.data,
-        var_map=args.var_map,
-        date=args.date,
+        preset=preset if aoi is None else None,
+        aoi_path=aoi,
+        res=check_res(args.res),
+        start=parse_point(args.start, "--from"),
+        goal=parse_point(args.goal, "--to"),
+        data_path=data,
+        var_map=var_map,
+        date=date,
         weights=parse_weights(args.weights, args.conc_direction),
-        snap_km=args.snap_km,
-        vessel=args.vessel,
-        ice_class=args.ice_class,
+        snap_km=positive_number(args.snap_km, "--snap-km", high=1000.0, unit=" km"),
+        vessel=nonempty(args.vessel, "--vessel", "a vessel name (see `arctic-route vessels`) or a TOML file"),
+        ice_class=nonempty(args.ice_class, "--ice-class", "a POLARIS class such as PC5, IA Super or none"),
         buffer_rings=args.buffer_rings,
         objective=args.objective,
         neighbours=args.neighbours,
-        depart=args.depart,
+        depart=depart,
     )

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import math
 import sys
 from pathlib import Path
 from typing import Any
@@ -26,9 +27,11 @@ def _out(text: str) -> None:
 
 def cmd_synth(args: argparse.Namespace) -> int:
     """Write the default synthetic scenario (CMEMS layout) and print its path."""
+    from arctic_core.cli.common import check_out_path
     from arctic_core.data import scenario as synth
 
-    path = synth.write_default_scenario(args.out, days=args.days, grid_deg=args.grid_deg)
+    out = check_out_path(args.out, "--out", (".nc",)) if args.out is not None else None
+    path = synth.write_default_scenario(out, days=args.days, grid_deg=args.grid_deg)
     _out(str(path))
     return 0
 
@@ -39,12 +42,26 @@ def _fmt(v: float | None) -> str:
 
 def cmd_inspect(args: argparse.Namespace) -> int:
     """Print what a sea-ice file holds and how it will be read."""
-    from arctic_core.data import icedata
+    from arctic_core.cli.common import nonempty
+    from arctic_core.config import weight_spec
+    from arctic_core.data import inspect
+    from arctic_core.errors import InvalidInputError
 
-    info = icedata.inspect_ice_file(args.file, var_map=args.var_map, group=args.group)
-    info["thresholds"] = file_thresholds(
-        args.file, var_map=args.var_map, group=args.group, percentile=args.percentile, date=args.date
-    )
+    spec = weight_spec("warn_percentile")
+    if not (math.isfinite(args.percentile) and spec.low <= args.percentile <= spec.high):
+        msg = (f"--percentile must be {spec.low:g}..{spec.high:g} (the range of warn_percentile), "
+               f"got {args.percentile!r}")
+        raise InvalidInputError(msg)
+    var_map = nonempty(args.var_map, "--var-map", "FILE=CMEMS pairs such as cice=siconc,hice=sithick")
+    group = nonempty(args.group, "--group", "the name of a NetCDF4 group")
+    date = nonempty(args.date, "--date", "a day YYYY-MM-DD of the file")
+    if not Path(args.file).is_file():
+        what = "is a directory" if Path(args.file).is_dir() else "not found"
+        msg = f"FILE {str(args.file)!r}: {what}; give the path of a NetCDF file"
+        raise InvalidInputError(msg)
+    info = inspect.inspect_ice_file(args.file, var_map=var_map, group=group)
+    info["thresholds"] = file_thresholds(args.file, var_map=var_map, group=group, percentile=args.percentile,
+                                         date=date)
     if args.json:
         _out(json.dumps(info, indent=2))
         return 0
@@ -101,8 +118,11 @@ def file_thresholds(
 
 def cmd_fetch_cmems(args: argparse.Namespace) -> int:
     """Download CMEMS daily sea-ice fields (or print the request with --dry-run)."""
+    from arctic_core.cli.common import check_out_path
     from arctic_core.data import cmems
 
+    if not args.dry_run:  # a dry run only prints the request (it may be meant for another machine)
+        check_out_path(args.out, "--out", (".nc",))
     request = cmems.build_subset_request(cmems.parse_bbox(args.bbox), args.start, args.end, output=args.out)
     if args.dry_run:
         _out(json.dumps(request, indent=2))
@@ -124,7 +144,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     p = sub.add_parser("synth", help="write the default synthetic scenario (CMEMS layout)")
     p.add_argument(
         "--out",
-        type=Path,
         default=None,
         help="output .nc file (default: the cached scenario in $ARCTIC_ROUTE_CACHE or ~/.cache/arctic-route)",
     )
@@ -145,7 +164,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--percentile",
         type=float,
         default=75.0,
-        help="percentile of ice-covered values used as warning threshold (default 75)",
+        help="percentile of ice-covered values used as warning threshold, 1..99 (default 75)",
     )
     p.add_argument("--date", default=None, metavar="YYYY-MM-DD", help="day for the thresholds (default: the first)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
@@ -160,7 +179,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     p.add_argument("--start", required=True, metavar="YYYY-MM-DD")
     p.add_argument("--end", required=True, metavar="YYYY-MM-DD")
-    p.add_argument("--out", required=True, type=Path, metavar="FILE.nc")
+    p.add_argument("--out", required=True, metavar="FILE.nc")
     p.add_argument("--dry-run", action="store_true", help="print the request instead of sending it")
     p.set_defaults(func=cmd_fetch_cmems)
     return data

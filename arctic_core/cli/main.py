@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Iterator, Sequence
+from typing import TextIO
 
 from arctic_core import __version__
 from arctic_core.cli import bench, compare, data, route
 from arctic_core.errors import ArcticCoreError
+from arctic_core.grid.aoi import AOIWarning
 
 log = logging.getLogger("arctic_core")
 
@@ -19,6 +23,13 @@ EPILOG = """examples:
   arctic-route grid --preset nsr --res 5 --out cells.geojson
   arctic-route export-problem --preset small --out problem.json
   arctic-route data inspect my_cmems.nc --var-map cice=siconc,hice=sithick
+
+environment:
+  ARCTIC_ROUTE_CACHE      cache folder (default ~/.cache/arctic-route)
+  ARCTIC_ROUTE_MAX_CELLS  largest grid built, in H3 cells estimated from the AOI's area (default 1,500,000)
+
+Bad input ends with one line `error: ...` on stderr and exit code 2; long builds show a
+`progress:` line on stderr.
 """
 
 
@@ -40,15 +51,39 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _one_line(text: object) -> str:
+    """A message on one line (newlines of multi-line library messages joined)."""
+    return " ".join(str(text).split())
+
+
+@contextlib.contextmanager
+def _warnings_as_lines() -> Iterator[None]:
+    """Show the library's own warnings (AOI repairs...) as one ``warning: ...`` line, no source line."""
+    original = warnings.showwarning
+
+    def show(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+             file: TextIO | None = None, line: str | None = None) -> None:
+        if issubclass(category, AOIWarning) or getattr(category, "__module__", "").startswith("arctic_core"):
+            print(f"warning: {_one_line(message)}", file=sys.stderr)
+        else:
+            original(message, category, filename, lineno, file, line)
+
+    with warnings.catch_warnings():  # restores the filters and showwarning on exit
+        warnings.simplefilter("always", AOIWarning)
+        warnings.showwarning = show
+        yield
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script."""
     parser = build_parser()
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(message)s")
     try:
-        return int(args.func(args))
+        with _warnings_as_lines():
+            return int(args.func(args))
     except ArcticCoreError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:  # pragma: no cover
         print("interrupted", file=sys.stderr)

@@ -9,20 +9,50 @@ from pathlib import Path
 
 import numpy as np
 
-from arctic_core.cli.common import add_instance_options, request_from_args
+from arctic_core.cli.common import (
+    RES_HELP,
+    add_instance_options,
+    check_aoi_args,
+    check_data_args,
+    check_out_path,
+    check_res,
+    nonempty,
+    positive_number,
+    progress_to_stderr,
+    request_from_args,
+)
 from arctic_core.config import WEIGHT_SPECS
 from arctic_core.errors import InvalidInputError
+
+#: Largest --time-limit accepted (s): a week.
+MAX_TIME_LIMIT_S = 7 * 86400.0
+
+
+def check_solver(name: str | None, option: str = "--solver") -> str:
+    """A registered back end name (checked before any work; whether it can run here is checked by the solve)."""
+    from arctic_core.solvers import SOLVERS
+
+    text = nonempty(name, option, f"a back end: {', '.join(SOLVERS)}")
+    if text not in SOLVERS:
+        msg = f"{option} {name!r} is not a back end; choose one of {', '.join(SOLVERS)}"
+        raise InvalidInputError(msg)
+    return text
 
 
 def cmd_route(args: argparse.Namespace) -> int:
     """Solve one route and print/write it."""
     from arctic_core import pipeline
 
+    check_out_path(args.out, "--out", ROUTE_FORMATS)
     out_fmt = _out_format(args.out)
-    built = pipeline.build_problem(request_from_args(args))
+    solver = check_solver(args.solver)
+    time_limit = positive_number(args.time_limit, "--time-limit", high=MAX_TIME_LIMIT_S, unit=" s")
+    request = request_from_args(args)
+    with progress_to_stderr():
+        built = pipeline.build_problem(request)
     for w in built.warnings:
         print(f"warning: {w}", file=sys.stderr)
-    outcome = pipeline.solve_problem(built, args.solver, time_limit_s=args.time_limit)
+    outcome = pipeline.solve_problem(built, solver, time_limit_s=time_limit)
     summary = outcome.summary()
     if args.out:
         write_outcome(outcome, summary, args.out, out_fmt)
@@ -135,13 +165,21 @@ def cmd_score(args: argparse.Namespace) -> int:
     from arctic_core.routing.metrics import evaluate_route
     from arctic_core.solvers.exact import solve_exact
 
-    route = read_route(args.route)
+    route_path = str(nonempty(args.route, "--route", "the path of a route file (.rtz, .gpx, .geojson, .csv)",
+                              required=True))
+    if not Path(route_path).is_file():
+        what = "is a directory" if Path(route_path).is_dir() else "not found"
+        msg = f"--route {route_path!r}: {what}; give the path of a route file (.rtz, .gpx, .geojson, .csv)"
+        raise InvalidInputError(msg)
+    route = read_route(route_path)
     wps = route.waypoints
     if args.start is None:
-        args.start = f"{wps[0].lat},{wps[0].lng}"
+        args.start = f"{wps[0].lat},{(wps[0].lng + 180.0) % 360.0 - 180.0}"
     if args.goal is None:
-        args.goal = f"{wps[-1].lat},{wps[-1].lng}"
-    built = pipeline.build_problem(request_from_args(args))
+        args.goal = f"{wps[-1].lat},{(wps[-1].lng + 180.0) % 360.0 - 180.0}"
+    request = request_from_args(args)
+    with progress_to_stderr():
+        built = pipeline.build_problem(request)
     for w in built.warnings:
         print(f"warning: {w}", file=sys.stderr)
     G, ship = built.graph, built.ship
@@ -188,10 +226,14 @@ def cmd_vessels(args: argparse.Namespace) -> int:
 def cmd_export_problem(args: argparse.Namespace) -> int:
     """Write the problem JSON (nodes, arcs, turns, start, goal, window)."""
     from arctic_core import pipeline
+    from arctic_core.io.atomic import atomic_write_text
 
-    built = pipeline.build_problem(request_from_args(args))
-    path = built.problem.write_json(args.out)
+    out = check_out_path(args.out, "--out", (".json",))
+    request = request_from_args(args)
+    with progress_to_stderr():
+        built = pipeline.build_problem(request)
     P = built.problem
+    path = atomic_write_text(out, json.dumps(P.to_json_dict()))
     print(f"wrote {path}: {P.n_nodes} nodes, {P.n_arcs} arcs, {P.n_turns} turns, start {P.start}, goal {P.goal}")
     return 0
 
@@ -202,19 +244,23 @@ def cmd_grid(args: argparse.Namespace) -> int:
     from arctic_core.grid import cells as grid_mod
     from arctic_core.io.export import cells_to_geojson, cells_to_parquet, write_json
 
-    out = Path(args.out)
-    if out.suffix.lower() not in (".parquet", ".geojson", ".json"):
-        msg = f"--out must end in .geojson, .json or .parquet, got {out.name}"
-        raise InvalidInputError(msg)
+    out = check_out_path(args.out, "--out", (".geojson", ".json", ".parquet"))
+    assert out is not None  # --out is required
+    args.ice_class = nonempty(args.ice_class, "--ice-class", "a POLARIS class such as PC5, IA Super or none")
     if args.ice_class and not args.features:
         msg = "--ice-class needs --features (it adds ice type, RIO and operating level to the cell features)"
         raise InvalidInputError(msg)
-    aoi = pipeline.load_aoi(args.preset if args.aoi is None else None, args.aoi, None)
-    if not pipeline.MIN_RES <= args.res <= pipeline.MAX_RES:
-        msg = f"--res must be {pipeline.MIN_RES}..{pipeline.MAX_RES}, got {args.res}"
-        raise InvalidInputError(msg)
-    cells = grid_mod.sea_cells(aoi, args.res)
-    columns = cell_feature_columns(aoi, args) if args.features else None
+    if args.ice_class:
+        from arctic_core.voyage.ice_classes import IceClass
+
+        IceClass.parse(args.ice_class)
+    res = check_res(args.res)
+    preset, aoi_path = check_aoi_args(args)
+    args.data, args.var_map, args.date = check_data_args(args)
+    aoi = pipeline.load_aoi(preset, aoi_path, pipeline.file_mtime(aoi_path))
+    with progress_to_stderr():
+        cells = grid_mod.sea_cells(aoi, res)
+        columns = cell_feature_columns(aoi, args) if args.features else None
     if out.suffix.lower() == ".parquet":
         cells_to_parquet(cells, out, columns)
     else:
@@ -294,7 +340,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     gp = sub.add_parser("grid", help="sea cells of an AOI as GeoJSON or Parquet")
     gp.add_argument("--preset", default=None, help="AOI preset (default nsr)")
     gp.add_argument("--aoi", default=None, metavar="FILE.geojson")
-    gp.add_argument("--res", type=int, default=5, help="H3 resolution 3..7")
+    gp.add_argument("--res", type=int, default=5, help=RES_HELP)
     gp.add_argument("--out", required=True, metavar="FILE.geojson|FILE.parquet")
     gp.add_argument("--features", action="store_true",
                     help="add per-cell thickness_m, conc_frac, age_yr, snow_m, drift and no_data columns")

@@ -201,8 +201,8 @@ def map_features(ice: IceData, cells: npt.ArrayLike) -> CellFeatures:
 def grid_spacing_km(lat: FloatArray, lng: FloatArray, *, sample: int = 2000) -> float:
     """Typical spacing (km) of a product's grid: the median distance from a point to its nearest other point.
 
-    Zero when there are fewer than two points. Computed on an evenly strided sample of the points (a regular or curvilinear grid has one
-    spacing locally; the median is robust to the pole rows of a lat/lon grid).
+    Zero when there are fewer than two points. Computed on an evenly strided sample of the points
+    (a regular or curvilinear grid has one spacing locally; the median is robust to the pole rows).
     """
     ok = np.isfinite(lat) & np.isfinite(lng)
     la, lo = lat[ok], lng[ok]
@@ -255,7 +255,11 @@ FEATURES_CACHE_VERSION = 2
 
 
 def save_features(F: CellFeatures, path: str | Path) -> Path:
-    """Write features to a compressed .npz (values, cells, counts) with its metadata as JSON inside."""
+    """Write features to a compressed .npz (values, cells, counts) with its metadata as JSON inside.
+
+    Atomic: a uniquely named temporary file in the same folder, then ``os.replace`` (two processes
+    building the same cache never share a temporary file; an existing file is never half-written).
+    """
     import json
 
     p = Path(path)
@@ -270,12 +274,11 @@ def save_features(F: CellFeatures, path: str | Path) -> Path:
         "max_fill_km": float(F.max_fill_km),
         "fill_radius_km": float(F.fill_radius_km),
     }
-    tmp = p.with_name(p.name + ".tmp.npz")
     no_data = np.zeros(len(F.cells), dtype=bool) if F.no_data is None else F.no_data
-    np.savez_compressed(tmp, cells=F.cells, values=F.values, n_points_per_cell=F.n_points_per_cell,
-                        no_data=no_data, meta=np.array(json.dumps(meta)))
-    tmp.replace(p)
-    return p
+    from arctic_core._paths import write_npz  # a unique temporary file, then os.replace
+
+    return write_npz(p, cells=F.cells, values=F.values, n_points_per_cell=F.n_points_per_cell,
+                     no_data=no_data, meta=np.array(json.dumps(meta)))
 
 
 def load_features(path: str | Path, cells: npt.ArrayLike) -> CellFeatures | None:

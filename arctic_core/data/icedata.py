@@ -11,6 +11,7 @@ import dataclasses
 import datetime as dt
 import logging
 import re
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -21,6 +22,7 @@ import numpy.typing as npt
 import xarray as xr
 
 from arctic_core._types import FloatArray
+from arctic_core.data.units import DEFAULT_FILL_ABS, DESCRIPTION, check_coordinates, convert_values, time_order
 from arctic_core.data.variables import CANONICAL
 from arctic_core.errors import DataError, InvalidInputError
 
@@ -67,34 +69,14 @@ STANDARD_NAMES: dict[str, str] = {
     "northward_sea_ice_velocity": "vsi",
 }
 
-_DESCRIPTION = {
-    "sithick": "sea-ice thickness", "siconc": "sea-ice concentration", "siage": "ice age",
-    "sisnthick": "snow depth", "usi": "eastward ice drift", "vsi": "northward ice drift",
-}
 _TERM = {"siage": "the ice-age term", "sisnthick": "the snow-depth term", "usi": "the drift term",
          "vsi": "the drift term"}
 
 #: Date given to a file without a time axis and without any date in its attributes.
 PLACEHOLDER_DATE = dt.date(1970, 1, 1)
 
-#: Absolute values at or above this are netCDF default fill values without a ``_FillValue``.
-_DEFAULT_FILL_ABS = 1e30
 
-# unit tables: normalised unit string -> factor to the canonical unit
-_LENGTH_UNITS = {"m": 1.0, "meter": 1.0, "meters": 1.0, "metre": 1.0, "metres": 1.0,
-                 "cm": 0.01, "centimeter": 0.01, "centimeters": 0.01, "centimetre": 0.01, "centimetres": 0.01,
-                 "mm": 0.001, "millimeter": 0.001, "millimeters": 0.001}
-_AGE_UNITS = {"year": 1.0, "years": 1.0, "yr": 1.0, "yrs": 1.0, "a": 1.0, "y": 1.0,
-              "day": 1 / 365.25, "days": 1 / 365.25, "d": 1 / 365.25,
-              "s": 1 / (365.25 * 86400), "sec": 1 / (365.25 * 86400), "second": 1 / (365.25 * 86400),
-              "seconds": 1 / (365.25 * 86400)}
-_SPEED_UNITS = {"m/s": 1.0, "ms-1": 1.0, "m.s-1": 1.0, "meter/second": 1.0, "meters/second": 1.0,
-                "metre/second": 1.0, "meterssecond-1": 1.0, "metersecond-1": 1.0, "msec-1": 1.0,
-                "cm/s": 0.01, "cms-1": 0.01, "km/day": 1000 / 86400, "kmday-1": 1000 / 86400,
-                "km/d": 1000 / 86400}
-_FRACTION_UNITS = {"1", "", "fraction", "dimensionless", "0-1", "(0-1)", "frac", "ratio", "none"}
-_PERCENT_UNITS = {"%", "percent", "percentage", "pct", "(0-100)", "0-100"}
-
+#: Version of the reading rules (sanity checks, unit handling); part of the features cache key.
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -270,65 +252,6 @@ def _find_time_dim(da: xr.DataArray, ds: xr.Dataset) -> str | None:
     return None
 
 
-def _unit_key(units: str) -> str:
-    return re.sub(r"\s+|\*\*|\^", "", units.strip().lower())
-
-
-def _convert(cmems: str, file_name: str, values: FloatArray, units_raw: str | None,
-             notes: list[str]) -> FloatArray:
-    """Convert a variable to its canonical unit or raise DataError naming it."""
-    units = _unit_key(units_raw) if units_raw is not None else None
-    finite = values[np.isfinite(values)]
-    vmax = float(finite.max()) if finite.size else 0.0
-    shown = repr(units_raw) if units_raw is not None else "none"
-    fix = (f"fix the file's `units` attribute (e.g. `ncatted -a units,{file_name},o,c,<UNIT> FILE`) "
-           f"or map another variable with --var-map")
-    if cmems == "siconc":
-        if units is None:
-            scale = 0.01 if vmax > 1.5 else 1.0
-            notes.append(f"{file_name}: no units; max {vmax:.3g} read as {'percent' if scale < 1 else 'fraction 0..1'}")
-        elif units in _PERCENT_UNITS:
-            scale = 0.01
-        elif units in _FRACTION_UNITS:
-            scale = 1.0
-        else:
-            msg = f"{file_name} (concentration) has units {shown}, expected '1' (fraction) or '%'; {fix}"
-            raise DataError(msg)
-        out = values * scale
-        if finite.size and (float(np.nanmax(out)) > 1.01 or float(np.nanmin(out)) < -0.01):
-            msg = (f"{file_name} (concentration) with units {shown} has values {finite.min():.3g}..{vmax:.3g}, "
-                   f"outside 0..1 after conversion; {fix}")
-            raise DataError(msg)
-        if scale != 1.0 and units is not None:
-            notes.append(f"{file_name}: concentration in {units_raw} converted to a fraction 0..1")
-        return np.clip(out, 0.0, 1.0)
-    table, canon_unit, plausible = {
-        "sithick": (_LENGTH_UNITS, "m", 30.0), "sisnthick": (_LENGTH_UNITS, "m", 10.0),
-        "siage": (_AGE_UNITS, "years", 60.0),
-        "usi": (_SPEED_UNITS, "m/s", 5.0), "vsi": (_SPEED_UNITS, "m/s", 5.0),
-    }[cmems]
-    if units is None:
-        if vmax > plausible:
-            msg = (f"{file_name} ({_DESCRIPTION[cmems]}) has no units and max {vmax:.3g}, implausible in "
-                   f"{canon_unit}; {fix}")
-            raise DataError(msg)
-        notes.append(f"{file_name}: no units attribute, read as {canon_unit}")
-        return values
-    if units not in table:
-        msg = (f"{file_name} ({_DESCRIPTION[cmems]}) has units {shown} which cannot be read as {canon_unit} "
-               f"(accepted: {', '.join(sorted(k for k in table if k))}); {fix}")
-        raise DataError(msg)
-    scale = table[units]
-    if scale != 1.0:
-        notes.append(f"{file_name}: {units_raw} converted to {canon_unit} (x {scale:.6g})")
-    out = values * scale
-    if finite.size and float(np.nanmax(np.abs(out))) > plausible:
-        msg = (f"{file_name} ({_DESCRIPTION[cmems]}) in {units_raw} reaches {np.nanmax(np.abs(out)):.3g} "
-               f"{canon_unit}, implausible; {fix}")
-        raise DataError(msg)
-    return out
-
-
 def _normalise_bbox(bbox: tuple[float, float, float, float] | None) -> tuple[float, float, float, float] | None:
     """(lat_min, lat_max, lng_west, span_deg) with lng_west in [-180, 180)."""
     if bbox is None:
@@ -424,15 +347,18 @@ def open_ice_dataset(path: str | Path, *, var_map: Mapping[str, str] | str | Non
     if group:
         notes.append(f"variables read from NetCDF group {group!r}")
     try:
-        raw_ctx = xr.open_dataset(path, engine=ENGINE, group=group, decode_timedelta=False)
-    except (ValueError, OSError) as exc:
+        with warnings.catch_warnings(record=True) as caught:  # xarray's decoding remarks become notes
+            warnings.simplefilter("always")
+            raw_ctx = xr.open_dataset(path, engine=ENGINE, group=group, decode_timedelta=False)
+    except (ValueError, OSError, OverflowError) as exc:
         msg = f"cannot decode {path.name} ({exc}); check its time units"
         raise DataError(msg) from None
+    notes += [f"{path.name}: {' '.join(str(w.message).split())}" for w in caught]
     with raw_ctx as raw:
         found = _resolve_names(raw, vmap, notes)
         absent = [c for c in REQUIRED if c not in found]
         if absent:
-            what = " and ".join(f"{c} ({_DESCRIPTION[c]})" for c in absent)
+            what = " and ".join(f"{c} ({DESCRIPTION[c]})" for c in absent)
             example = ",".join(f"FILE_NAME={c}" for c in absent)
             msg = (f"{path.name}: required {what} not found; file variables: "
                    f"{', '.join(map(str, raw.data_vars))}. Map them with --var-map {example} "
@@ -440,6 +366,12 @@ def open_ice_dataset(path: str | Path, *, var_map: Mapping[str, str] | str | Non
             raise DataError(msg)
         lat_name, lng_name = _find_coord(raw, "lat"), _find_coord(raw, "lng")
         lat_da, lng_da = raw[lat_name], raw[lng_name]
+        if not (np.issubdtype(lat_da.dtype, np.number) and np.issubdtype(lng_da.dtype, np.number)):
+            msg = (f"{path.name}: coordinates {lat_name!r} ({lat_da.dtype}) and {lng_name!r} ({lng_da.dtype}) "
+                   "must be numbers in degrees")
+            raise DataError(msg)
+        check_coordinates(np.asarray(lat_da.values, dtype=np.float64), np.asarray(lng_da.values, dtype=np.float64),
+                           lat_name, lng_name, path)
         ref = raw[found["sithick"]]
         time_dim = _find_time_dim(ref, raw)
         if lat_da.ndim == 1 and lng_da.ndim == 1 and lat_da.dims == lng_da.dims:
@@ -510,8 +442,9 @@ def open_ice_dataset(path: str | Path, *, var_map: Mapping[str, str] | str | Non
             else:
                 notes.append(f"no time axis and no date in the file: one day with placeholder date "
                              f"{PLACEHOLDER_DATE.isoformat()}")
-        if len(set(dates)) != len(dates):
-            notes.append("several time steps share a date; day_index returns the first")
+        time_sel = time_order(dates, warns)
+        dates = tuple(dates[i] for i in time_sel)
+        n_t = len(dates)
 
         data: dict[str, np.ndarray] = {}
         var_names: dict[str, str] = {}
@@ -534,19 +467,21 @@ def open_ice_dataset(path: str | Path, *, var_map: Mapping[str, str] | str | Non
             vals = np.asarray(da.transpose(*order).values, dtype=np.float64)
             if time_dim is None or time_dim not in da.dims:
                 vals = np.broadcast_to(vals, (n_t, *vals.shape[-2:])).copy()
-            big_fill = np.abs(vals) >= _DEFAULT_FILL_ABS
+            elif len(time_sel) != vals.shape[0] or np.any(time_sel != np.arange(vals.shape[0])):
+                vals = vals[time_sel]
+            big_fill = np.abs(vals) >= DEFAULT_FILL_ABS
             if big_fill.any():
                 default_fill_seen = True
                 vals[big_fill] = np.nan
             vals[:, ~ocean] = np.nan
             units = da.attrs.get("units")
-            vals = _convert(cmems, fname, vals, None if units is None else str(units), notes)
+            vals = convert_values(cmems, fname, vals, None if units is None else str(units), notes, warns)
             canon = CMEMS_TO_CANONICAL[cmems]
             valid = vals[:, in_box]
             finite = valid[np.isfinite(valid)]
             if finite.size == 0 or (cmems not in REQUIRED and not finite.any()):
                 if cmems in REQUIRED:
-                    msg = (f"{fname} ({_DESCRIPTION[cmems]}) has no valid value"
+                    msg = (f"{fname} ({DESCRIPTION[cmems]}) has no valid value"
                            f"{' inside bbox ' + repr(bbox) if box else ''} in {path.name} (all NaN/fill)")
                     raise DataError(msg)
                 missing.add(canon)
@@ -558,11 +493,11 @@ def open_ice_dataset(path: str | Path, *, var_map: Mapping[str, str] | str | Non
             data[canon] = vals.astype(np.float32)
             var_names[canon] = fname
         if default_fill_seen:
-            notes.append(f"values with |x| >= {_DEFAULT_FILL_ABS:g} (netCDF default fill, no _FillValue) read as NaN")
+            notes.append(f"values with |x| >= {DEFAULT_FILL_ABS:g} (netCDF default fill, no _FillValue) read as NaN")
         for cmems in ("siage", "sisnthick"):
             if cmems not in found:
                 missing.add(CMEMS_TO_CANONICAL[cmems])
-                warns.append(f"{cmems} ({_DESCRIPTION[cmems]}) not in file: {_TERM[cmems]} is off")
+                warns.append(f"{cmems} ({DESCRIPTION[cmems]}) not in file: {_TERM[cmems]} is off")
         have_u, have_v = "drift_u_ms" in data, "drift_v_ms" in data
         if not (have_u and have_v):
             reasons = [f"{c} (ice drift) not in file" if c not in found else unusable.get(c, f"{found[c]} ({c}) usable")
@@ -586,13 +521,13 @@ def open_ice_dataset(path: str | Path, *, var_map: Mapping[str, str] | str | Non
         attrs={"source_file": str(path), "grid": grid},
     )
     for name in ds.data_vars:
-        ds[name].attrs = {"units": _CANON_UNITS[str(name)], "file_variable": var_names[str(name)]}
+        ds[name].attrs = {"units": CANON_UNITS[str(name)], "file_variable": var_names[str(name)]}
     log.debug("read %s: %s, %d days, missing %s", path, dict(ds.sizes), len(dates), sorted(missing))
     return IceData(ds=ds, path=path, dates=tuple(dates), missing=frozenset(missing), warnings=tuple(warns),
                    notes=tuple(notes), source=source, var_names=var_names, group=group, grid=grid)
 
 
-_CANON_UNITS = {"thickness_m": "m", "age_yr": "years", "conc_frac": "1", "snow_m": "m",
+CANON_UNITS = {"thickness_m": "m", "age_yr": "years", "conc_frac": "1", "snow_m": "m",
                 "drift_u_ms": "m s-1", "drift_v_ms": "m s-1"}
 
 
@@ -602,66 +537,20 @@ def _to_dates(tvals: np.ndarray | None, time_dim: str, path: Path) -> tuple[dt.d
         raise DataError(msg)
     out: list[dt.date] = []
     for t in np.atleast_1d(tvals):
-        if isinstance(t, np.datetime64):
-            out.append(dt.date.fromisoformat(np.datetime_as_string(t, unit="D")))
-        elif hasattr(t, "year") and hasattr(t, "month") and hasattr(t, "day"):  # cftime / datetime
-            out.append(dt.date(int(t.year), int(t.month), int(t.day)))
-        else:
-            msg = (f"{path.name}: time values of {time_dim!r} ({t!r}) could not be decoded to dates; "
-                   f"give the time variable CF units such as 'days since 1950-01-01'")
-            raise DataError(msg)
+        try:
+            if isinstance(t, np.datetime64):
+                if np.isnat(t):
+                    raise ValueError("NaT")
+                out.append(dt.date.fromisoformat(np.datetime_as_string(t, unit="D")))
+                continue
+            if hasattr(t, "year") and hasattr(t, "month") and hasattr(t, "day"):  # cftime / datetime
+                out.append(dt.date(int(t.year), int(t.month), int(t.day)))
+                continue
+        except (ValueError, OverflowError):  # NaT, a year outside 1..9999, a day that does not exist
+            pass
+        msg = (f"{path.name}: time values of {time_dim!r} ({t!r}) could not be decoded to dates; "
+               f"give the time variable CF units such as 'days since 1950-01-01' and dates in years 1..9999")
+        raise DataError(msg)
     return tuple(out)
 
 
-def _stats(values: np.ndarray) -> dict[str, float | None]:
-    v = values[np.isfinite(values)]
-    if v.size == 0:
-        return {"min": None, "max": None, "mean": None, "n": 0}
-    return {"min": float(v.min()), "max": float(v.max()), "mean": float(v.mean()), "n": int(v.size)}
-
-
-#: Concentration at or above which a point counts as ice-covered (the usual ice-extent threshold).
-ICE_COVERED_CONC = 0.15
-
-
-def inspect_ice_file(path: str | Path, var_map: Mapping[str, str] | str | None = None, *,
-                     group: str | None = None) -> dict[str, Any]:
-    """Summary of a sea-ice file for ``arctic-route data inspect`` (JSON-able).
-
-    Statistics are over ice-covered points (concentration >= :data:`ICE_COVERED_CONC`)
-    of all days; ``all_points`` has them over every valid point.
-    """
-    ice = open_ice_dataset(path, var_map=var_map, group=group)
-    with netCDF4.Dataset(ice.path) as nc:
-        g = nc[ice.group] if ice.group else nc
-        file_vars = {str(k): str(getattr(v, "units", "")) for k, v in g.variables.items()}
-    ds = ice.ds
-    covered = (ds["conc_frac"] >= ICE_COVERED_CONC).values
-    variables: list[dict[str, Any]] = []
-    for canon in CANONICAL:
-        cmems = CANONICAL_TO_CMEMS[canon]
-        entry: dict[str, Any] = {"canonical": canon, "cmems": cmems, "file_variable": ice.var_names.get(canon),
-                                 "units": _CANON_UNITS[canon], "missing": canon in ice.missing}
-        if canon in ds:
-            vals = ds[canon].values
-            entry["file_units"] = file_vars.get(ice.var_names[canon], "")
-            entry["ice_covered"] = _stats(vals[covered])
-            entry["all_points"] = _stats(vals)
-        variables.append(entry)
-    lat, lng = ds["lat"].values, ds["lng"].values
-    return {
-        "path": str(ice.path),
-        "group": ice.group,
-        "source": ice.source,
-        "grid": {"kind": ice.grid, "shape": [int(ds.sizes["y"]), int(ds.sizes["x"])],
-                 "lat_min": float(np.nanmin(lat)), "lat_max": float(np.nanmax(lat)),
-                 "lng_min": float(np.nanmin(lng)), "lng_max": float(np.nanmax(lng))},
-        "file_variables": file_vars,
-        "dates": [d.isoformat() for d in ice.dates],
-        "ice_covered_threshold": ICE_COVERED_CONC,
-        "n_ice_covered_points": int(covered.sum()),
-        "variables": variables,
-        "missing": sorted(ice.missing),
-        "warnings": list(ice.warnings),
-        "notes": list(ice.notes),
-    }

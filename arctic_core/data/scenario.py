@@ -15,9 +15,11 @@ exercised by :func:`make_ice_dataset` (``nan_frac``) and by the real sample file
 
 from __future__ import annotations
 
+import contextlib
 import datetime as dt
 import logging
 import os
+import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -265,6 +267,10 @@ def default_scenario_path(*, days: int = 5, grid_deg: float = 0.25, seed: int = 
     return cache_dir() / f"default_scenario_v{SCENARIO_VERSION}_d{int(days)}_g{float(grid_deg):g}_s{int(seed)}.nc"
 
 
+#: How to move the scenario cache (named in errors when it cannot be written).
+DEFAULT_CACHE_HINT = "set ARCTIC_ROUTE_CACHE to a writable folder"
+
+
 def write_default_scenario(path: str | Path | None = None, *, days: int = 5, grid_deg: float = 0.25,
                            seed: int = DEFAULT_SEED) -> Path:
     """Write the default scenario and return its path.
@@ -276,14 +282,27 @@ def write_default_scenario(path: str | Path | None = None, *, days: int = 5, gri
     target = Path(path) if path is not None else default_scenario_path(days=days, grid_deg=grid_deg, seed=seed)
     if path is None and target.is_file() and target.stat().st_size > 0:
         return target
+    from arctic_core.io.atomic import _new_file_mode
+
     ds = make_default_scenario(days=days, grid_deg=grid_deg, seed=seed)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
+    where = "--out" if path is not None else f"the scenario cache ({DEFAULT_CACHE_HINT})"
+    tmp: str | None = None
     try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+        os.close(fd)
         ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
+        os.chmod(tmp, _new_file_mode())  # mkstemp's 0o600 -> the usual 0o666 less the umask
         os.replace(tmp, target)
+        tmp = None
+    except (OSError, RuntimeError) as exc:  # netCDF4 reports some write failures as RuntimeError
+        reason = getattr(exc, "strerror", None) or str(exc) or type(exc).__name__
+        msg = f"{where} {str(target)!r}: cannot write the file ({reason}); choose a writable folder with free space"
+        raise InvalidInputError(msg) from None
     finally:
-        tmp.unlink(missing_ok=True)
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
     log.info("wrote default scenario %s", target)
     return target
 

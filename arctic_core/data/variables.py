@@ -6,3 +6,6 @@ THICK, AGE, CONC, SNOW, DRIFT_U, DRIFT_V = "thickness_m", "age_yr", "conc_frac",
 
 #: Canonical variables in feature order: thickness (m), age (years), concentration (0..1), snow (m), drift (m/s).
 CANONICAL: tuple[str, ...] = (THICK, AGE, CONC, SNOW, DRIFT_U, DRIFT_V)
+
+#: Version of what the readers make of a file: part of the features cache key, so a reader change rebuilds it.
+READER_VERSION = 2

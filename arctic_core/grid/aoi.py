@@ -62,15 +62,20 @@ def to_frame(lng: npt.ArrayLike, west: float) -> npt.NDArray[np.float64]:
 def crosses_antimeridian(rings: Sequence[npt.ArrayLike]) -> bool:
     """Whether rings of (lng, lat) in [-180, 180] cross ±180°.
 
-    True when two consecutive vertices jump by more than 180° in longitude, or when the
-    rings reach both > 170° and < -170° and are narrower after S(x) than before (e.g. a
-    polygon split at 180° into two halves, as RFC 7946 recommends).
+    Decided by the rings' actual longitude steps: True when two consecutive vertices of a
+    ring jump by more than 180° in longitude. Rings that each stay narrower than 180° but
+    together reach both > 170° and < -170° and are narrower after S(x) than before (a
+    polygon split at 180° into two halves, as RFC 7946 recommends) cross too. A ring that
+    itself spans 180° or more in small steps (e.g. -180 -> 0 -> 179.9) is a wide polygon,
+    never a crossing.
     """
-    lngs = [np.asarray(r, dtype=np.float64)[:, 0] for r in rings]
+    lngs = [np.asarray(r, dtype=np.float64).reshape(-1, 2)[:, 0] for r in rings]
     if any(len(x) > 1 and np.abs(np.diff(x)).max() > 180.0 for x in lngs):
         return True
     allx = np.concatenate(lngs) if lngs else np.empty(0)
     if not len(allx) or allx.max() > 180.0:  # already unwrapped
+        return False
+    if any(len(x) and np.ptp(x) >= 180.0 for x in lngs):  # a wide ring drawn in steps: as drawn
         return False
     if allx.min() < -170.0 and allx.max() > 170.0:
         shifted = normalise_lngs(allx)
@@ -86,19 +91,37 @@ def split_at_antimeridian(polygon: Polygonal) -> list[Polygonal]:
     out: list[Polygonal] = []
     for k in range(math.floor((x0 + 180.0) / 360.0), math.floor((x1 + 180.0) / 360.0) + 1):
         window = shapely.box(-180.0 + 360.0 * k, -90.0, 180.0 + 360.0 * k, 90.0)
-        part = _polygonal(shapely.intersection(polygon, window))
+        part = polygonal_part(shapely.intersection(polygon, window))
         if part is not None:
             out.append(shapely.transform(part, lambda xy, k=k: xy - np.array([360.0 * k, 0.0])))
     return out
 
 
-def _polygonal(geom: shapely.Geometry) -> Polygonal | None:
+def polygonal_part(geom: shapely.Geometry) -> Polygonal | None:
     """The polygonal part of a geometry (None if there is none)."""
     parts = shapely.get_parts(geom)
     polys = [p for p in parts if isinstance(p, shapely.Polygon) and not p.is_empty and p.area > 0]
     if not polys:
         return None
     return polys[0] if len(polys) == 1 else shapely.MultiPolygon(polys)
+
+
+#: Mean Earth radius (km) of the area estimate (IUGG R1, as h3 uses).
+_EARTH_RADIUS_KM = 6371.0088
+#: Edges are cut into pieces of at most this many degrees before the equal-area projection.
+_AREA_STEP_DEG = 0.25
+
+
+def polygon_area_km2(polygon: Polygonal) -> float:
+    """Area on the sphere (km²) of a polygon whose edges are straight in (lng, lat), as h3 fills it.
+
+    The polygon (any longitude frame, unwrapped allowed) is densified and mapped with the
+    Lambert cylindrical equal-area projection (x = lng in radians, y = sin(lat)), whose
+    planar area times R² is the area on the sphere.
+    """
+    dense = shapely.segmentize(polygon, _AREA_STEP_DEG)
+    flat = shapely.transform(dense, lambda xy: np.column_stack([np.radians(xy[:, 0]), np.sin(np.radians(xy[:, 1]))]))
+    return float(shapely.area(flat)) * _EARTH_RADIUS_KM**2
 
 
 # ---------------------------------------------------------------------------------------------
@@ -173,6 +196,17 @@ class AOI:
         """(min_lng, min_lat, max_lng, max_lat) in the polygon's (unwrapped) frame."""
         x0, y0, x1, y1 = shapely.bounds(self.polygon)
         return float(x0), float(y0), float(x1), float(y1)
+
+    @property
+    def lng_span_deg(self) -> float:
+        """Real longitude extent (degrees) of the polygon in its own (unwrapped) frame."""
+        x0, _, x1, _ = self.bounds
+        return x1 - x0
+
+    @functools.cached_property
+    def area_km2(self) -> float:
+        """Area on the sphere in km² (see :func:`polygon_area_km2`)."""
+        return polygon_area_km2(self.polygon)
 
     @property
     def crosses_antimeridian(self) -> bool:
@@ -342,8 +376,15 @@ def _aoi_from_obj(obj: Any, name: str | None, default_name: str, fix_invalid: bo
         msg = ("the AOI spans (nearly) all longitudes; circumpolar areas are not supported, "
                "draw a corridor narrower than 350° (e.g. the Northern Sea Route only)")
         raise InvalidInputError(msg)
-    if crosses_antimeridian([r for p in polys for r in p]):
+    all_rings = [r for p in polys for r in p]
+    if crosses_antimeridian(all_rings):
+        raw_span = float(np.ptp(np.concatenate([r[:, 0] for r in all_rings])))
         polys = [[np.column_stack([normalise_lngs(r[:, 0]), r[:, 1]]) for r in p] for p in polys]
+        new_span = float(np.ptp(np.concatenate([r[:, 0] for p in polys for r in p])))
+        if raw_span > 270.0 and new_span < 1.0:
+            warnings.warn(f"the AOI has an edge jumping {raw_span:.1f}° in longitude, read as crossing ±180°: it is "
+                          f"only {new_span:.2g}° wide; to draw a polygon that wide instead, add vertices "
+                          "along its long edges (no step longer than 180°)", AOIWarning, stacklevel=3)
     shapes = []
     for i, rings in enumerate(polys):
         poly = shapely.Polygon(rings[0], rings[1:])
@@ -357,14 +398,14 @@ def _aoi_from_obj(obj: Any, name: str | None, default_name: str, fix_invalid: bo
             if not fix_invalid:
                 raise InvalidInputError(msg)
             warnings.warn(f"{msg}; repaired it with shapely.make_valid", AOIWarning, stacklevel=3)
-            fixed = _polygonal(shapely.make_valid(poly))
+            fixed = polygonal_part(shapely.make_valid(poly))
             if fixed is None:
                 msg = f"polygon {i} has no area after repair ({reason}); redraw it"
                 raise InvalidInputError(msg)
             poly = fixed
         if poly.area > 0:
             shapes.append(poly)
-    union = _polygonal(shapely.union_all(shapes)) if shapes else None
+    union = polygonal_part(shapely.union_all(shapes)) if shapes else None
     if union is None:
         msg = "the AOI is empty (zero area: all corners collinear or repeated); draw a polygon with an area"
         raise InvalidInputError(msg)

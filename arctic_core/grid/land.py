@@ -21,9 +21,8 @@ import hashlib
 import json
 import logging
 import math
-import os
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
@@ -42,6 +41,9 @@ from arctic_core.errors import InvalidInputError
 from arctic_core.grid.aoi import AOI, split_at_antimeridian
 
 logger = logging.getLogger(__name__)
+
+#: A progress callback ``progress(fraction 0..1, message)`` (as :data:`arctic_core.grid.cells.Progress`).
+Progress = Callable[[float, str], None]
 
 #: Pieces are clipped at this latitude; AOIs must stay north of :data:`AOI_MIN_LAT`.
 LAND_MIN_LAT = 54.5
@@ -144,10 +146,14 @@ def build_land_pieces() -> tuple[npt.NDArray[Any], npt.NDArray[Any]]:
 
 
 def _write_geoms(geoms: npt.NDArray[Any], path: Path) -> None:
+    """Cache land polygons as WKB, atomically (a unique temporary file, then rename); a failure only logs."""
+    from arctic_core.io.atomic import atomic_write_bytes
+
     blob = shapely.to_wkb(shapely.multipolygons(geoms))
-    tmp = path.with_suffix(f".tmp{os.getpid()}")
-    tmp.write_bytes(blob)
-    tmp.replace(path)
+    try:
+        atomic_write_bytes(path, blob)
+    except InvalidInputError as exc:  # a read-only or full cache only costs time on the next run
+        logger.warning("could not cache the land data: %s", exc)
 
 
 def _read_geoms(path: Path) -> npt.NDArray[Any] | None:
@@ -226,9 +232,15 @@ def _check_res(res: int) -> None:
         raise InvalidInputError(msg)
 
 
-def _piece_cells(pieces: Iterable[shapely.Geometry], res: int) -> CellArray:
+def _piece_cells(pieces: Iterable[shapely.Geometry], res: int, progress: Progress | None = None) -> CellArray:
     """Cells whose hexagon overlaps any piece (h3 ``overlap`` fill), sorted and unique."""
-    chunks = [h3n.h3shape_to_cells_experimental(h3.geo_to_h3shape(p), res, contain="overlap") for p in pieces]
+    pieces = list(pieces)
+    chunks = []
+    step = max(1, len(pieces) // 100)
+    for i, p in enumerate(pieces):
+        chunks.append(h3n.h3shape_to_cells_experimental(h3.geo_to_h3shape(p), res, contain="overlap"))
+        if progress is not None and ((i + 1) % step == 0 or i + 1 == len(pieces)):
+            progress((i + 1) / len(pieces), f"land cells at res {res}: {i + 1:,}/{len(pieces):,} land pieces")
     if not chunks:
         return np.empty(0, dtype=np.uint64)
     return np.unique(np.concatenate(chunks).astype(np.uint64))
@@ -271,7 +283,7 @@ def _antimeridian_land(cells: CellArray, lp: LandIndex) -> CellArray:
     return cells[np.unique(hit_hex)]
 
 
-def land_touching_cells(region: shapely.Geometry | AOI, res: int) -> CellArray:
+def land_touching_cells(region: shapely.Geometry | AOI, res: int, *, progress: Progress | None = None) -> CellArray:
     """Every res-``res`` H3 cell whose hexagon intersects land, over the land pieces meeting ``region``.
 
     Parameters
@@ -281,6 +293,9 @@ def land_touching_cells(region: shapely.Geometry | AOI, res: int) -> CellArray:
         [-180, 180]; it must lie north of :data:`AOI_MIN_LAT`.
     res
         H3 resolution.
+    progress
+        ``progress(fraction, message)`` as the land pieces are filled (:func:`arctic_core.grid.cells.sea_cells`
+        passes the callback of the enclosing :func:`arctic_core.grid.cells.progress_scope`).
 
     Returns
     -------
@@ -298,7 +313,7 @@ def land_touching_cells(region: shapely.Geometry | AOI, res: int) -> CellArray:
         margin = min(10.0, math.degrees(margin_km / 6371.0) / max(math.cos(math.radians(max_lat)), 0.05))
         found.append(lp.tree.query(part.buffer(margin, join_style="mitre"), predicate="intersects"))
     pieces = lp.geoms[np.unique(np.concatenate(found))]
-    cells = _piece_cells(pieces, res)
+    cells = _piece_cells(pieces, res, progress)
     bounds = np.array([shapely.bounds(p) for p in parts])
     if bounds[:, 2].max() >= 178.0 or bounds[:, 0].min() <= -178.0:
         straddling = antimeridian_cells(res)
@@ -381,7 +396,9 @@ def write_land_asset(path: Path | str | None = None, *, tolerance_deg: float = 0
                         "tolerance_deg": tolerance_deg, "min_area_deg2": min_area_deg2}
     text = json.dumps(fc, separators=(",", ":"))
     target.parent.mkdir(parents=True, exist_ok=True)
-    target.write_text(text, encoding="utf-8")
+    from arctic_core.io.atomic import atomic_write_text
+
+    atomic_write_text(target, text)
     logger.info("wrote %s (%d features, %.0f kB, sha1 %s)", target, len(fc["features"]), len(text) / 1024,
                 hashlib.sha1(text.encode()).hexdigest()[:8])
     return target
