@@ -72,14 +72,16 @@ def get_solver(name: str) -> Solver:
         If ``name`` is unknown (the message lists the registered and usable ones) or the
         back end cannot run here (the message says what to install or configure).
     """
-    usable = [n for n, _, ok, _ in available_solvers() if ok]
+    def usable() -> str:  # probing every back end costs SDK imports: only for an error message
+        return ", ".join(n for n, _, ok, _ in available_solvers() if ok) or "none"
+
     if name not in SOLVERS:
-        msg = f"unknown solver {name!r}; registered: {', '.join(SOLVERS)}; usable here: {', '.join(usable) or 'none'}"
+        msg = f"unknown solver {name!r}; registered: {', '.join(SOLVERS)}; usable here: {usable()}"
         raise SolverUnavailableError(msg)
     s = SOLVERS[name]()
     reason = s.unavailable_reason()
     if reason:
-        msg = f"solver {name!r} is not available: {reason}. Usable here: {', '.join(usable) or 'none'}"
+        msg = f"solver {name!r} is not available: {reason}. Usable here: {usable()}"
         raise SolverUnavailableError(msg)
     return s
 
