@@ -15,13 +15,12 @@ import datetime as dt
 import itertools
 import logging
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import h3
 import h3.api.basic_int as h3i
 import numpy as np
 import numpy.typing as npt
-from scipy.spatial import cKDTree
 
 from arctic_core._types import FloatArray, IntArray
 from arctic_core.config import EARTH_RADIUS_KM
@@ -204,6 +203,8 @@ def grid_spacing_km(lat: FloatArray, lng: FloatArray, *, sample: int = 2000) -> 
     Zero when there are fewer than two points. Computed on an evenly strided sample of the points
     (a regular or curvilinear grid has one spacing locally; the median is robust to the pole rows).
     """
+    from scipy.spatial import cKDTree
+
     ok = np.isfinite(lat) & np.isfinite(lng)
     la, lo = lat[ok], lng[ok]
     if la.size < 2:  # no spacing to speak of: every fill from another point counts as far
@@ -224,7 +225,9 @@ def _fill_nearest(values: FloatArray, jobs: list[tuple[int, int, npt.NDArray[np.
     One KD-tree per distinct validity mask (usually one: the land mask). Candidates are the
     points near the cells; if none of those is valid, every point of the grid.
     """
-    trees: dict[bytes, tuple[cKDTree, IntArray]] = {}
+    from scipy.spatial import cKDTree
+
+    trees: dict[bytes, tuple[Any, IntArray]] = {}
     answers: dict[tuple[bytes, bytes], IntArray] = {}
     chord = np.zeros(len(cent), dtype=np.float64)
     for k, t, empty, grid in jobs:
