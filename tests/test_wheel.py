@@ -9,8 +9,6 @@ import sys
 import zipfile
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parents[1]
 
 PROBE = """
@@ -33,9 +31,8 @@ print(json.dumps({
 """
 
 
-@pytest.fixture(scope="module")
-def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    out = tmp_path_factory.mktemp("wheel")
+def _build_wheel(out: Path) -> Path:
+    """Build the project's wheel into ``out`` (one test builds it: parallel builds would share build/)."""
     proc = subprocess.run(
         [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(out), str(ROOT)],
         capture_output=True, text=True, timeout=600, check=False,
@@ -45,16 +42,14 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return whl
 
 
-def test_wheel_carries_the_package_data(wheel: Path) -> None:
+def test_the_wheel_carries_its_data_and_routes_outside_the_checkout(tmp_path: Path) -> None:
+    wheel = _build_wheel(tmp_path / "dist")
     names = set(zipfile.ZipFile(wheel).namelist())
     assert "arctic_core/assets/land_arctic.geojson" in names
     assert {f"arctic_core/assets/sea_cells/{p}_r{r}.npz" for p in ("nsr", "small", "medium", "large")
             for r in (5, 6)} <= names
     assert "arctic_core/experiments/cli.py" in names  # the paper-experiment suite ships too
     assert not any(n.startswith(("tests/", "benchmarks/", "pages/", "ui/")) for n in names)
-
-
-def test_installed_wheel_routes_from_shipped_cells_outside_the_checkout(wheel: Path, tmp_path: Path) -> None:
     target = tmp_path / "site"
     proc = subprocess.run(
         [sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheel)],
