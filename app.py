@@ -17,6 +17,7 @@ nav = st.navigation(
         st.Page(str(PAGES / "2_Compare.py"), title="Compare runs", icon=":material/compare_arrows:"),
         st.Page(str(PAGES / "3_Data.py"), title="Ice data", icon=":material/database:"),
         st.Page(str(PAGES / "4_Benchmarks.py"), title="Benchmarks", icon=":material/speed:"),
+        st.Page(str(PAGES / "5_Sweep.py"), title="What-if sweep", icon=":material/scatter_plot:"),
     ]
 )
 with page.under_router():

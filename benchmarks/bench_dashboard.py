@@ -1,41 +1,416 @@
-"""Dashboard speed: time from `streamlit run app.py` to a drawn ice map in headless Chromium, and slider re-solves.
+"""Dashboard under load: weight change -> new route drawn, N concurrent sessions, first map, server CPU per rerun.
 
 Usage::
 
-    .venv/bin/python -m benchmarks.bench_dashboard [--runs 3] [--presets small,nsr] [--no-browser]
+    .venv/bin/python -m benchmarks.bench_dashboard [--preset nsr] [--sessions 16] [--browsers 2] [--changes 10]
+        [--single 30] [--fresh-starts 0] [--out benchmarks/results/dashboard.json]
 
-Time to first map: a fresh ``streamlit run app.py`` process per run (the browser is
-already open, as a planner's would be); the clock starts at the spawn and stops when
-the deck canvas shows ice hexagons (pixel check on screenshots). Slider re-solve: what
-moving a weight slider costs on a warm dashboard — ``pipeline.build_problem`` (cached
-grid/features, new costs) + the exact solve + the certified reference, via
-``ui.runs.execute``, median over weight changes. Prints tables; needs /usr/bin/chromium
-for the browser part.
+One ``streamlit run app.py`` server (the project's .streamlit/config.toml), then:
+
+* **single**: one headless Chromium session (Debian's, SwiftShader WebGL) moves the W_dist slider
+  ``--single`` times (one keyboard step each: every step is a new request); per change, the time
+  from the key press to the map frame having drawn the new route (``window.__deckmap.lastDrawn``
+  of ``ui/deckmap_frontend``: it is stamped after deck.gl drew the new overlay), the websocket bytes
+  received, and the server's CPU seconds per rerun (``/proc/<pid>/stat``).
+* **concurrent**: ``--sessions`` sessions at once: ``--browsers`` Chromium pages and the rest light
+  clients (``tests/browser_support.LightSession``: Streamlit's websocket protocol, as the browser
+  speaks it, no rendering). All open together (first map: page load to the map drawn, or for a
+  light client to the map's base layers received), then each makes ``--changes`` weight changes
+  with 1-3 s think time. Every session uses its own W_dist values; every response's Objective tile
+  is checked against the objective computed here for that value (lost input or cross-talk shows
+  as a mismatch or a timeout).
+* **library** (``--library``): the re-solve cost alone (build costs + exact solve + voyage) via
+  ``ui.runs.execute``, no server.
+
+Prints a summary and writes ``--out`` (JSON with the machine, load average and command).
 """
 
 from __future__ import annotations
 
 import argparse
+import asyncio
+import datetime as dt
+import json
 import logging
+import os
+import platform
+import random
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 
 log = logging.getLogger("bench_dashboard")
 
+TARGETS = {"single_p50_ms": 300.0, "concurrent_p95_s": 3.0, "first_map_p95_s": 20.0}
+WEIGHT = "W_dist"  # every value gives another objective (the distance term is on every route)
 
-def time_to_first_map(runs: int) -> list[dict[str, float]]:
-    """Per run: seconds from spawn to health, to page shell, to ice map drawn."""
+
+# ----------------------------------------------------------------------------- helpers
+def pct(xs: list[float], q: float) -> float | None:
+    """The q-th percentile (nearest rank) of xs, None when empty."""
+    if not xs:
+        return None
+    s = sorted(xs)
+    return s[min(len(s) - 1, max(0, round(q / 100 * len(s) + 0.5) - 1))]
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU seconds of a process (its threads included)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def machine_busy() -> tuple[float, float]:
+    """(busy, total) CPU jiffies of the whole machine since boot (/proc/stat)."""
+    vals = [int(x) for x in Path("/proc/stat").read_text().splitlines()[0].split()[1:]]
+    idle = vals[3] + vals[4]
+    return float(sum(vals) - idle), float(sum(vals))
+
+
+def group_cpu_seconds(name: str) -> float:
+    """CPU seconds of every process whose command name starts with ``name`` (e.g. all of Chromium's)."""
+    tot = 0.0
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            head, tail = (d / "stat").read_text().rsplit(")", 1)
+        except OSError:
+            continue
+        if head.split("(", 1)[1].startswith(name):
+            f = tail.split()
+            tot += (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+    return tot
+
+
+class CpuWindow:
+    """CPU use of the server, Chromium, this process and the whole machine over a phase."""
+
+    def __init__(self, pid: int) -> None:
+        self.pid = pid
+
+    def __enter__(self) -> CpuWindow:
+        self.t0 = time.perf_counter()
+        self.server0, self.chrome0 = cpu_seconds(self.pid), group_cpu_seconds("chrom")
+        self.self0, self.machine0 = time.process_time(), machine_busy()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        wall = time.perf_counter() - self.t0
+        busy, total = machine_busy()
+        ncpu = os.cpu_count() or 1
+        self.result = {
+            "wall_s": wall,
+            "server_cpu_s": cpu_seconds(self.pid) - self.server0,
+            "chromium_cpu_s": group_cpu_seconds("chrom") - self.chrome0,
+            "bench_process_cpu_s": time.process_time() - self.self0,
+            "machine_busy_frac": (busy - self.machine0[0]) / max(total - self.machine0[1], 1.0),
+            "machine_cpu_s_available": wall * ncpu,
+            "loadavg_after": list(os.getloadavg()),
+        }
+
+
+def machine() -> dict[str, Any]:
+    """CPU model, CPU count, load average and versions."""
+    import streamlit
+
+    cpu = next((ln.split(":", 1)[1].strip() for ln in Path("/proc/cpuinfo").read_text().splitlines()
+                if ln.startswith("model name")), platform.processor())
+    return {"cpu": cpu, "cpus": os.cpu_count(), "loadavg_1_5_15": list(os.getloadavg()),
+            "python": platform.python_version(), "streamlit": streamlit.__version__, "platform": platform.platform()}
+
+
+def expected_objectives(preset: str, values: list[float]) -> dict[str, str]:
+    """The Objective tile (%.2f) of the default request with W_dist = v, for every v (computed here)."""
+    from arctic_core import pipeline
+    from arctic_core.config import Weights
+
+    out = {}
+    for v in values:
+        o = pipeline.plan_route(pipeline.RouteRequest(preset=preset, weights=Weights(**{WEIGHT: v})))
+        out[f"{v:.2f}"] = f"{o.metrics.objective:.2f}"
+    return out
+
+
+def live_objective(html: str) -> str | None:
+    """The Objective tile of the live panel in an ``st.html`` body."""
+    import re
+
+    m = re.search(r'data-run="live exact".*?data-metric="Objective"><div[^>]*>[^<]*</div><div[^>]*>([^<]*)<', html)
+    return m.group(1) if m else None
+
+
+# ----------------------------------------------------------------------------- browser sessions
+async def launch(pw: Any) -> Any:
+    from tests.browser_support import CHROMIUM, CHROMIUM_ARGS
+
+    return await pw.chromium.launch(executable_path=str(CHROMIUM), args=list(CHROMIUM_ARGS), headless=True)
+
+
+async def frame_of(page: Any, timeout_s: float = 120.0) -> Any:
+    deadline = time.perf_counter() + timeout_s
+    while time.perf_counter() < deadline:
+        for f in page.frames:
+            if "/component/ui.deckmap.deckmap/" in f.url:
+                try:
+                    if await f.evaluate("() => !!(window.__deckmap && window.__deckmap.lastDrawn)"):
+                        return f
+                except Exception:  # the frame is still loading
+                    pass
+        await asyncio.sleep(0.1)
+    msg = "the map frame did not draw"
+    raise TimeoutError(msg)
+
+
+async def idle(page: Any) -> None:
+    await page.wait_for_function("() => !document.querySelector(\"[data-testid='stStatusWidget']\")", timeout=120_000)
+    await page.wait_for_timeout(800)
+
+
+class BrowserSession:
+    """One Chromium page on the planner; weight changes are W_dist keyboard steps (+0.05 each)."""
+
+    def __init__(self, browser: Any, base: str, preset: str) -> None:
+        self.browser, self.base, self.preset = browser, base, preset
+        self.frames_in: list[int] = []
+        self.value = 1.0
+
+    async def open(self) -> float:
+        t0 = time.perf_counter()
+        self.page = await self.browser.new_page(viewport={"width": 1440, "height": 1000})
+        self.page.on("websocket", lambda ws: ws.on("framereceived", lambda d: self.frames_in.append(len(d))))
+        await self.page.goto(f"{self.base}/?preset={self.preset}", timeout=180_000)
+        self.frame = await frame_of(self.page)
+        first_map = time.perf_counter() - t0
+        await idle(self.page)
+        await self.page.locator(".st-key-w-group").get_by_text("Geometry").click()
+        await idle(self.page)
+        self.slider = self.page.locator(f".st-key-w-{WEIGHT} input[type=range]").first
+        await self.slider.focus()
+        return first_map
+
+    async def change(self) -> tuple[float, int, float]:
+        """One step right: seconds from the key press to the new route drawn, bytes received, seconds to its legs.
+
+        The map frame's ``lastDrawn.revision`` is ``<request hash>:route`` once the new route is
+        drawn and ``<request hash>:voyage`` once its legs are (the planner's second fragment run).
+        """
+        prev = (await self.frame.evaluate("() => window.__deckmap.lastDrawn.revision")).split(":")[0]
+        n0 = len(self.frames_in)
+        t_press = await self.page.evaluate("Date.now()")
+        await self.page.keyboard.press("ArrowRight")
+        self.value = round(self.value + 0.05, 2)
+        js = "(p) => { const d = window.__deckmap.lastDrawn; return d.revision.split(':')[0] !== p " \
+             "&& d.revision.endsWith(':voyage'); }"
+        await self.frame.wait_for_function(js, arg=prev, timeout=60_000)
+        stamps = [h["t"] for h in await self.frame.evaluate("() => window.__deckmap.history")
+                  if h["revision"].split(":")[0] != prev and h["t"] >= t_press]
+        route, legs = min(stamps), max(stamps)
+        await idle(self.page)
+        return (route - t_press) / 1000.0, sum(self.frames_in[n0:]), (legs - t_press) / 1000.0
+
+    async def objective(self) -> str | None:
+        html = await self.page.inner_html("[data-testid='stMain']")
+        return live_objective(html.replace("&quot;", '"'))
+
+    async def close(self) -> None:
+        await self.page.close()
+
+
+# ----------------------------------------------------------------------------- phases
+async def single(base: str, preset: str, n: int, pid: int) -> dict[str, Any]:
+    """One browser session, ``n`` weight changes."""
+    from playwright.async_api import async_playwright
+
+    async with async_playwright() as pw:
+        browser = await launch(pw)
+        s = BrowserSession(browser, base, preset)
+        first = await s.open()
+        await asyncio.sleep(2.0)
+        lat, sizes, cpu, legs = [], [], [], []
+        with CpuWindow(pid) as window:
+            for _ in range(n):
+                c0 = cpu_seconds(pid)
+                dt_s, b, dt_legs = await s.change()
+                cpu.append(cpu_seconds(pid) - c0)
+                lat.append(dt_s * 1000)
+                legs.append(dt_legs * 1000)
+                sizes.append(b)
+        obj = await s.objective()
+        await s.close()
+        await browser.close()
+    want = expected_objectives(preset, [round(1.0 + 0.05 * n, 2)])[f"{1.0 + 0.05 * n:.2f}"]
+    return {
+        "changes": n, "first_map_s": first, "route_drawn_ms": {"p50": pct(lat, 50), "p95": pct(lat, 95),
+                                                              "min": min(lat), "max": max(lat), "all": lat},
+        "route_and_legs_drawn_ms": {"p50": pct(legs, 50), "p95": pct(legs, 95)},
+        "ws_bytes_per_change": {"p50": pct(sizes, 50), "max": max(sizes)},
+        "server_cpu_ms_per_change": {"p50": 1000 * pct(cpu, 50), "mean": 1000 * statistics.mean(cpu)},
+        "final_objective": obj, "expected_objective": want, "ok": obj == want, "cpu": window.result,
+    }
+
+
+class Phases:
+    """Start together, open the pages, then all change weights once every session has its first map."""
+
+    def __init__(self, n: int) -> None:
+        self.n, self.opened_count = n, 0
+        self.start, self.opened = asyncio.Event(), asyncio.Event()
+
+    async def mark_opened(self) -> None:
+        self.opened_count += 1
+        if self.opened_count >= self.n:
+            self.opened.set()
+        await self.opened.wait()
+
+
+async def light_session(base: str, preset: str, idx: int, values: list[float], want: dict[str, str],
+                        phases: Phases, think: tuple[float, float], rng: random.Random) -> dict[str, Any]:
+    from tests.browser_support import LightSession
+
+    s = LightSession(base, query=f"preset={preset}")
+    await phases.start.wait()
+    t0 = time.perf_counter()
+    try:
+        first = await s.open()
+        # connect, then the first run up to the map with its base layers (what a browser frame would draw)
+        first_map = s.connect_s + (first.t_route if first.t_route is not None else time.perf_counter() - t0)
+        await s.change(s.set_choice("button_group", "w.group", "Geometry"))  # the W_dist slider's group
+    finally:
+        await phases.mark_opened()
+    out: dict[str, Any] = {"kind": "light", "session": idx, "first_map_s": first_map,
+                           "first_run": {"t_map": first.t_map, "base_bytes": first.base_bytes},
+                           "latency_s": [], "done_s": [], "mismatch": [], "timeouts": 0, "reruns": 0}
+    for v in values:
+        await asyncio.sleep(rng.uniform(*think))
+        wid = s.set_slider(f"w.{WEIGHT}", v)
+        t = time.perf_counter()
+        try:
+            r = await s.change(wid, timeout_s=60.0)
+        except TimeoutError:
+            out["timeouts"] += 1
+            continue
+        got = live_objective(" ".join(el.html.body for el in s.elements.values() if el.WhichOneof("type") == "html"))
+        out["latency_s"].append(r.t_route if r.t_route is not None else time.perf_counter() - t)
+        out.setdefault("legs_s", []).append(r.t_map)
+        out.setdefault("timeline", []).append([round(t - t0, 2), round(out["latency_s"][-1], 3)])
+        out["done_s"].append(r.t_done)
+        if got != want[f"{v:.2f}"] or r.base_bytes:
+            out["mismatch"].append({"value": v, "got": got, "want": want[f"{v:.2f}"], "base_bytes": r.base_bytes})
+    out["reruns"] = s.runs
+    await s.close()
+    return out
+
+
+async def browser_session(browser: Any, base: str, preset: str, idx: int, n: int, want: dict[str, str],
+                          phases: Phases, think: tuple[float, float], rng: random.Random) -> dict[str, Any]:
+    s = BrowserSession(browser, base, preset)
+    await phases.start.wait()
+    try:
+        first = await s.open()
+    finally:
+        await phases.mark_opened()
+    out: dict[str, Any] = {"kind": "browser", "session": idx, "first_map_s": first, "latency_s": [],
+                           "mismatch": [], "timeouts": 0}
+    for _ in range(n):
+        await asyncio.sleep(rng.uniform(*think))
+        try:
+            dt_s, _, _ = await s.change()
+        except Exception:
+            out["timeouts"] += 1
+            continue
+        out["latency_s"].append(dt_s)
+    got, exp = await s.objective(), want.get(f"{s.value:.2f}")
+    if got != exp:
+        out["mismatch"].append({"value": s.value, "got": got, "want": exp})
+    await s.close()
+    return out
+
+
+async def concurrent(base: str, preset: str, sessions: int, browsers: int, changes: int, pid: int,
+                     think: tuple[float, float]) -> dict[str, Any]:
+    """``sessions`` sessions at once (``browsers`` of them Chromium pages)."""
+    from playwright.async_api import async_playwright
+
+    n_light = sessions - browsers
+    values = {i: [round(2.0 + 0.05 * (i * changes + k + 1), 2) for k in range(changes)] for i in range(n_light)}
+    b_values = [round(1.0 + 0.05 * (k + 1), 2) for k in range(changes)]
+    t = time.perf_counter()
+    want = expected_objectives(preset, sorted({v for vs in values.values() for v in vs} | set(b_values)))
+    log.info("expected objectives of %d values in %.0f s", len(want), time.perf_counter() - t)
+    rng = random.Random(7)
+    phases = Phases(sessions)
+    async with async_playwright() as pw:
+        browser = await launch(pw) if browsers else None
+        tasks = [asyncio.create_task(light_session(base, preset, i, values[i], want, phases, think,
+                                                   random.Random(rng.random()))) for i in range(n_light)]
+        tasks += [asyncio.create_task(browser_session(browser, base, preset, n_light + j, changes, want, phases,
+                                                      think, random.Random(rng.random()))) for j in range(browsers)]
+        with CpuWindow(pid) as opening:
+            phases.start.set()
+            await phases.opened.wait()
+        with CpuWindow(pid) as window:
+            results = await asyncio.gather(*tasks, return_exceptions=True)
+        cpu, wall = window.result["server_cpu_s"], window.result["wall_s"]
+        if browser is not None:
+            await browser.close()
+    ok = [r for r in results if isinstance(r, dict)]
+    errors = [repr(r) for r in results if not isinstance(r, dict)]
+    lat = [x for r in ok for x in r["latency_s"]]
+    legs = [x for r in ok for x in r.get("legs_s", []) if x is not None]
+    first = [r["first_map_s"] for r in ok]
+    n_changes = len(lat)
+    by_kind = {k: [x for r in ok if r["kind"] == k for x in r["latency_s"]] for k in ("light", "browser")}
+    return {
+        "sessions": sessions, "browsers": browsers, "light_clients": n_light, "changes_per_session": changes,
+        "think_s": list(think), "wall_s": wall,
+        "weight_change_s": {"p50": pct(lat, 50), "p95": pct(lat, 95), "max": max(lat) if lat else None,
+                            "n": len(lat)},
+        "weight_change_with_legs_s_light": {"p50": pct(legs, 50), "p95": pct(legs, 95)},
+        "weight_change_s_by_kind": {k: {"p50": pct(v, 50), "p95": pct(v, 95), "n": len(v)} for k, v in by_kind.items()},
+        "first_map_s": {"p50": pct(first, 50), "p95": pct(first, 95), "max": max(first) if first else None},
+        "first_map_s_by_kind": {k: pct([r["first_map_s"] for r in ok if r["kind"] == k], 95)
+                                for k in ("light", "browser")},
+        "lost_or_crossed": sum(len(r["mismatch"]) for r in ok), "timeouts": sum(r["timeouts"] for r in ok),
+        "mismatches": [m for r in ok for m in r["mismatch"]][:10],
+        "session_errors": errors,
+        "cpu_opening": opening.result, "cpu_changes": window.result, "server_cpu_s": cpu,
+        "weight_changes": n_changes,
+        # every weight change is two fragment runs: the route, then its voyage
+        "server_cpu_ms_per_weight_change": 1000 * cpu / max(n_changes, 1),
+        "server_cpu_ms_per_rerun": 1000 * cpu / max(2 * n_changes, 1),
+        "server_cpu_utilisation": cpu / wall,
+    }
+
+
+def library_resolve(preset: str, n: int = 10) -> dict[str, float]:
+    """Median / max ms of a weight change on a warm cache (build costs + exact solve + voyage), no server."""
+    from arctic_core import pipeline
+    from arctic_core.config import Weights
+    from ui import runs
+
+    base = pipeline.RouteRequest(preset=preset, res=5)
+    runs.execute(base, "exact", 60.0, run_id=0, color=(0, 0, 0))
+    times = []
+    for i in range(n):
+        req = pipeline.RouteRequest(preset=preset, res=5, weights=Weights(W_dist=1.0 + 0.1 * (i + 1)))
+        t = time.perf_counter()
+        runs.execute(req, "exact", 60.0, run_id=i + 1, color=(0, 0, 0))
+        times.append(time.perf_counter() - t)
+    return {"preset": preset, "median_ms": 1000 * statistics.median(times), "max_ms": 1000 * max(times)}
+
+
+def time_to_first_map(runs: int, preset: str) -> list[dict[str, float]]:
+    """Per run: seconds from spawning a fresh server to health, page shell and ice map drawn."""
     from playwright.sync_api import sync_playwright
 
-    from tests.browser_support import CHROMIUM, launch_chromium, running_app, wait_healthy, wait_map_drawn
+    from tests.browser_support import launch_chromium, running_app, wait_healthy, wait_map_drawn
 
-    if not CHROMIUM.exists():
-        log.error("no %s: install Debian's chromium (apt-get install chromium)", CHROMIUM)
-        return []
     out = []
     with sync_playwright() as p:
         browser = launch_chromium(p)
@@ -43,78 +418,83 @@ def time_to_first_map(runs: int) -> list[dict[str, float]]:
             page = browser.new_page(viewport={"width": 1440, "height": 900})
             with running_app() as (base, proc, t0):
                 t_health = wait_healthy(base, proc)
-                page.goto(base)
+                page.goto(f"{base}/?preset={preset}")
                 page.get_by_text("Corridor (AOI)").wait_for(timeout=60_000)
                 t_shell = time.perf_counter()
-                t_map = wait_map_drawn(page, timeout_s=120)
+                t_map = wait_map_drawn(page, timeout_s=180)
             page.close()
             out.append({"health_s": t_health - t0, "shell_s": t_shell - t0, "map_s": t_map - t0})
         browser.close()
     return out
 
 
-def slider_resolve(preset: str, n: int = 10) -> dict[str, float]:
-    """Median / max ms of a weight change on a warm cache (build costs + exact solve + reference)."""
-    from arctic_core import pipeline
-    from arctic_core.config import Weights
-    from ui import runs
-
-    base = pipeline.RouteRequest(preset=preset, res=5)
-    t = time.perf_counter()
-    runs.execute(base, "exact", 60.0, run_id=0, color=(0, 0, 0))  # warms grid + features (cold build)
-    cold = time.perf_counter() - t
-    times, build = [], []
-    for i in range(n):
-        req = pipeline.RouteRequest(preset=preset, res=5, weights=Weights(W_thick=1.0 + 0.37 * (i + 1)))
-        t = time.perf_counter()
-        pipeline.build_problem(req)
-        build.append(time.perf_counter() - t)
-        t = time.perf_counter()
-        runs.execute(req, "exact", 60.0, run_id=i + 1, color=(0, 0, 0))
-        times.append(time.perf_counter() - t)
-    G = pipeline.sea_graph(pipeline.load_aoi(preset, None, None), 5)
-    return {
-        "cells": G.n_nodes,
-        "cold_s": cold,
-        "build_ms": 1000 * statistics.median(build),
-        "median_ms": 1000 * statistics.median(times),
-        "max_ms": 1000 * max(times),
-    }
-
-
+# ----------------------------------------------------------------------------- main
 def main(argv: list[str] | None = None) -> int:
-    """Run the benchmarks and print the tables."""
+    """Run the benchmarks, print a summary, write the JSON."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--runs", type=int, default=3, help="fresh server starts for time-to-first-map")
-    ap.add_argument("--presets", default="small,medium,large,nsr", help="presets for the slider re-solve")
-    ap.add_argument("--no-browser", action="store_true", help="skip the time-to-first-map part")
+    ap.add_argument("--preset", default="nsr", help="corridor of every session (default: the paper's nsr)")
+    ap.add_argument("--sessions", type=int, default=16, help="concurrent sessions (0: skip)")
+    ap.add_argument("--browsers", type=int, default=2, help="of which Chromium pages (the rest light clients)")
+    ap.add_argument("--changes", type=int, default=10, help="weight changes per concurrent session")
+    ap.add_argument("--think", type=float, nargs=2, default=(1.0, 3.0), metavar=("MIN", "MAX"),
+                    help="seconds between a session's changes (uniform)")
+    ap.add_argument("--single", type=int, default=30, help="weight changes of the single browser session (0: skip)")
+    ap.add_argument("--library", action="store_true", help="also time the re-solve alone (no server)")
+    ap.add_argument("--fresh-starts", type=int, default=0, help="fresh servers for time-to-first-map (0: skip)")
+    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "results" / "dashboard.json"))
     args = ap.parse_args(argv)
-    logging.basicConfig(level=logging.WARNING, format="%(message)s")
-    lines = [
-        "| preset | cells | cold build+solve s | costs rebuild ms (median) | re-solve ms (median) | max ms |",
-        "|---|---|---|---|---|---|",
-    ]
-    for preset in [p for p in args.presets.split(",") if p]:
-        r = slider_resolve(preset)
-        lines.append(
-            f"| {preset} | {r['cells']:,} | {r['cold_s']:.2f} | {r['build_ms']:.0f} | "
-            f"{r['median_ms']:.0f} | {r['max_ms']:.0f} |"
-        )
-    sys.stdout.write("Slider re-solve at res 5 (exact solver, warm grid/features)\n" + "\n".join(lines) + "\n\n")
-    if not args.no_browser:
-        rows = time_to_first_map(args.runs)
-        if rows:
-            out = ["| run | health s | page shell s | ice map drawn s |", "|---|---|---|---|"]
-            out += [
-                f"| {i + 1} | {r['health_s']:.2f} | {r['shell_s']:.2f} | {r['map_s']:.2f} |" for i, r in enumerate(rows)
-            ]
-            med = statistics.median(r["map_s"] for r in rows)
-            out.append(f"| median | | | **{med:.2f}** |")
-            sys.stdout.write(
-                "Time to first ice map from `streamlit run app.py` (headless Chromium, SwiftShader)\n"
-                + "\n".join(out)
-                + "\n"
-            )
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
+    from tests.browser_support import CHROMIUM, running_app, wait_healthy
+
+    if not CHROMIUM.exists():
+        log.error("no %s: install Debian's chromium (apt-get install chromium)", CHROMIUM)
+        return 2
+    result: dict[str, Any] = {
+        "meta": {"date_utc": dt.datetime.now(dt.UTC).isoformat(timespec="seconds"), "machine_before": machine(),
+                 "command": " ".join([".venv/bin/python -m benchmarks.bench_dashboard", *(argv or sys.argv[1:])]),
+                 "preset": args.preset, "targets": TARGETS},
+    }
+    log_path = Path(tempfile.gettempdir()) / "bench_dashboard_server.log"
+    result["meta"]["server_log"] = str(log_path)
+    with running_app(log_path=log_path) as (base, proc, _):
+        wait_healthy(base, proc, timeout_s=180)
+        time.sleep(15)  # the solver kernel loads in the background 10 s after start
+        if args.single:
+            log.info("single browser session, %d weight changes", args.single)
+            result["single"] = asyncio.run(single(base, args.preset, args.single, proc.pid))
+            r = result["single"]
+            log.info("  route drawn p50 %.0f ms, p95 %.0f ms (with legs p50 %.0f ms); %s B/change; server CPU "
+                     "%.0f ms/change; machine %.0f %% busy", r["route_drawn_ms"]["p50"], r["route_drawn_ms"]["p95"],
+                     r["route_and_legs_drawn_ms"]["p50"], r["ws_bytes_per_change"]["p50"],
+                     r["server_cpu_ms_per_change"]["p50"], 100 * r["cpu"]["machine_busy_frac"])
+        if args.sessions:
+            log.info("%d concurrent sessions (%d browsers), %d changes each", args.sessions, args.browsers,
+                     args.changes)
+            result["concurrent"] = asyncio.run(concurrent(base, args.preset, args.sessions, args.browsers,
+                                                          args.changes, proc.pid, tuple(args.think)))
+            r = result["concurrent"]
+            log.info("  weight change p50 %.2f s, p95 %.2f s; first map p95 %.1f s; lost/crossed %d, timeouts %d; "
+                     "server CPU %.0f ms per weight change (%.0f %% of one core; machine %.0f %% busy)",
+                     r["weight_change_s"]["p50"], r["weight_change_s"]["p95"], r["first_map_s"]["p95"],
+                     r["lost_or_crossed"], r["timeouts"], r["server_cpu_ms_per_weight_change"],
+                     100 * r["server_cpu_utilisation"], 100 * r["cpu_changes"]["machine_busy_frac"])
+    if args.library:
+        result["library"] = [library_resolve(p) for p in ("small", args.preset)]
+    if args.fresh_starts:
+        result["fresh_start"] = time_to_first_map(args.fresh_starts, args.preset)
+    result["meta"]["machine_after"] = machine()
+    met = {}
+    if "single" in result:
+        met["single_p50_ms"] = result["single"]["route_drawn_ms"]["p50"] <= TARGETS["single_p50_ms"]
+    if "concurrent" in result:
+        c = result["concurrent"]
+        met["concurrent_p95_s"] = (c["weight_change_s"]["p95"] or 1e9) <= TARGETS["concurrent_p95_s"]
+        met["first_map_p95_s"] = (c["first_map_s"]["p95"] or 1e9) <= TARGETS["first_map_p95_s"]
+        met["no_lost_input_no_crosstalk"] = c["lost_or_crossed"] == 0 and c["timeouts"] == 0 and not c["session_errors"]
+    result["targets_met"] = met
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.out).write_text(json.dumps(result, indent=1, default=str) + "\n")
+    log.info("targets met: %s; wrote %s", met, args.out)
     return 0
 
 

@@ -1,10 +1,21 @@
-"""Route planner: the H3 ice map, start/goal by click, port or coordinates, weights, solver, run and metrics."""
+"""Route planner: the H3 ice map, start/goal by click, port or coordinates, vessel and voyage, weights, solver,
+run, metrics and route files.
+
+The map, the weights and the metrics are one ``st.fragment``: a weight change reruns only it, and
+the map keeps its ice layer in the browser (``ui.deckmap``), so a change sends the new route, legs
+and metrics only. A new route is drawn as soon as it is solved; the fragment then reruns once to add
+its legs, ETA and fuel (the voyage costs as much as the solve on the paper's corridor). The sidebar
+(scenario, start/goal, vessel, solver) reruns the page.
+"""
 
 from __future__ import annotations
 
+from typing import Any
+
 import streamlit as st
 
-from ui import page, state, widgets
+from arctic_core import viz
+from ui import mapview, page, state, voyage, widgets
 
 page.setup()
 
@@ -14,58 +25,78 @@ if loaded is None:
 aoi, G, F = loaded
 day = widgets.day_index(F)
 
-# Solve and draw the map first (its JSON is the biggest message); the controls that set these
-# values are drawn below/after it. Keyed widget values are already current at this point.
-weights = widgets.weights_from_state()
-request = widgets.current_request(aoi, weights) if weights is not None else None
-live = widgets.live_route(request) if request is not None and state.get(state.AUTO_SOLVE) else None
+with st.sidebar:
+    st.subheader("Start and goal")
+    widgets.endpoint_controls(G, aoi)
+    with st.expander("Vessel and voyage", expanded=True):
+        voyage.vessel_controls()
+    st.subheader("Solve")
+    _, available, _ = widgets.solver_picker()
+    st.toggle(
+        "Live exact route",
+        key=state.AUTO_SOLVE,
+        help="Re-solve the certified exact route whenever a weight, endpoint, vessel or day changes.",
+    )
+    run_clicked = st.button(
+        "Run and keep",
+        type="primary",
+        disabled=not available,
+        key=state.RUN_BUTTON,
+        width="stretch",
+        help="Solve with the chosen back end and add the run to Compare.",
+    )
 
 st.markdown(f"#### {aoi.name} · res {state.get(state.RES)} · {G.n_nodes:,} sea cells · {F.dates[day]}")
-left, right = st.columns([3, 1.25], gap="medium")
-panel = right.container()
-kept = None
-if st.session_state.get(state.RUN_BUTTON) and request is not None:  # the click of the button drawn below
-    with right:
-        kept = widgets.keep_run(request, state.get(state.SOLVER), float(state.get(state.TIME_LIMIT)), live)
+map_row, _ = st.columns([3, 1.25], gap="medium")
+with map_row:  # outside the fragment: a new colouring or projection changes the base layers anyway
+    mapview.map_controls(F.day(day), F.missing)
 
-with left:
-    widgets.map_controls(F.day(day), F.missing)
-    routes = widgets.route_layers(state.get(state.RUNS), live, aoi.name, int(state.get(state.RES)))
-    widgets.ice_map(G, F, aoi, routes=routes, selectable=True, key=f"ice_map_{state.get(state.MAP_NONCE)}")
-    for w in F.warnings:
-        st.caption(f"⚠ {w}")
 
-with panel:
-    with st.container(border=True):
-        st.markdown("**Start and goal**")
-        widgets.show_map_message()  # here, not above the map: the map must not move under the cursor
-        widgets.endpoint_controls(G, aoi)
-    with st.container(border=True):
-        st.markdown("**Solve**")
-        solver, available, limit_s = widgets.solver_picker()
-        st.toggle(
-            "Live exact route",
-            key=state.AUTO_SOLVE,
-            help="Re-solve the certified exact route whenever a weight, endpoint or day changes.",
-        )
-        st.button(
-            "Run and keep",
-            type="primary",
-            disabled=not available or request is None,
-            key=state.RUN_BUTTON,
-            width="stretch",
-            help="Solve with the chosen back end and add the run to Compare.",
-        )
+@st.fragment
+def planner(aoi: Any, G: Any, F: Any, day: int, run_clicked: bool) -> None:
+    """Map, weights and metrics; reruns alone when a weight or a map control changes."""
+    if st.session_state.pop(mapview.ENDPOINT_CLICKED, False):
+        st.rerun()  # a map click moved an endpoint: the sidebar shows it, so rerun the page
+    # Solve and draw the map first; the sliders that set the weights are drawn below it.
+    # Keyed widget values are already current at this point.
+    weights = widgets.weights_from_state()
+    request = widgets.current_request(aoi, weights) if weights is not None else None
+    auto = request is not None and state.get(state.AUTO_SOLVE)
+    # on a fragment rerun (a weight change): the route first, its voyage on the next fragment run
+    live = widgets.live_route(request, progressive=widgets.fragment_rerun()) if auto else None
 
-with right:
+    left, right = st.columns([3, 1.25], gap="medium")
+    kept = None
+    if run_clicked and request is not None:
+        with right:
+            kept = widgets.keep_run(request, state.get(state.SOLVER), float(state.get(state.TIME_LIMIT)), live)
     latest = kept or (state.get(state.RUNS)[-1] if state.get(state.RUNS) else None)
-    if live is not None:
-        with st.container(border=True):
-            widgets.metrics_panel(live, title="Live exact route")
-            st.caption(f"Re-solved in {live.wall_s * 1000:.0f} ms (grid and features cached).")
-    if latest is not None and latest is not live:
-        with st.container(border=True):
-            widgets.metrics_panel(latest, title=f"Run {latest.label}")
-    st.caption(f"{len(state.get(state.RUNS))} run(s) kept this session. Compare them on the Compare page.")
 
-widgets.weight_sliders()
+    with left:
+        widgets.show_map_message()
+        res = int(state.get(state.RES))
+        focus = [latest] if latest is not None and latest is not live else []
+        overlay = mapview.route_overlay(state.get(state.RUNS), live, aoi.name, res, legs_of=focus)
+        # the state the map shows (tests and benchmarks wait for it): the request, and whether the legs are in
+        revision = f"{viz.digest(repr(request))}:{'route' if live is not None and live.voyage_pending else 'voyage'}"
+        mapview.ice_map(G, F, aoi, overlay=overlay, selectable=True, key="ice_map", revision=revision)
+        for w in F.warnings:
+            st.caption(f"⚠ {w}")
+        widgets.weight_sliders(st.container(border=True), layout="groups")
+
+    with right:
+        if live is not None:
+            with st.container(border=True):
+                widgets.metrics_panel(live, title="Live exact route",
+                                      caption=f"Re-solved in {live.wall_s * 1000:.0f} ms (grid and features cached).")
+        if latest is not None and latest is not live:
+            with st.container(border=True):
+                widgets.metrics_panel(latest, title=f"Run {latest.label}")
+                voyage.route_downloads(latest, key="planner_dl")
+        st.caption(f"{len(state.get(state.RUNS))} run(s) kept this session. Compare them on the Compare page.")
+    state.sync_query_params()  # a fragment rerun skips page.setup: keep the shared link current here
+    if live is not None and live.voyage_pending:
+        st.rerun(scope="fragment")  # the route is drawn: now its legs, ETA and fuel
+
+
+planner(aoi, G, F, day, run_clicked)

@@ -1,61 +1,96 @@
-"""Compare runs: routes overlaid, the metrics table, bars per metric, ice along each route, downloads."""
+"""Compare runs: routes overlaid, the metrics table (paper's and voyage), bars per metric, ice along each route,
+route files per run, and a planner's own route file scored under the current model and vessel."""
 
 from __future__ import annotations
+
+from typing import Any
 
 import pandas as pd
 import streamlit as st
 
 from arctic_core import viz
-from ui import page, runs, state, widgets
+from arctic_core.errors import ArcticCoreError
+from ui import constants, mapview, page, runs, state, voyage, widgets
 
 page.setup()
 
 st.markdown("#### Compare runs")
+loaded = widgets.load_scenario()
+
+
+def score_uploaded(up: Any) -> None:
+    """Score the uploaded file under the current settings and keep it as a run."""
+    weights = widgets.weights_from_state()
+    request = widgets.current_request(loaded[0], weights) if loaded is not None and weights is not None else None
+    if request is None:
+        return
+    n = state.get(state.RUN_COUNTER) + 1
+    with st.spinner(f"Scoring {up.name} (and solving our optimum between its ends)..."):
+        try:
+            run = runs.score_upload(up.getvalue(), up.name, request, run_id=n, color=widgets.next_color(n - 1))
+        except ArcticCoreError as exc:
+            widgets.show_error(exc, f"Cannot score {up.name}")
+            return
+    state.put(state.RUNS, [*state.get(state.RUNS), run][-constants.MAX_RUNS :])
+    state.put(state.RUN_COUNTER, n)
+    gap = "n/a" if run.gap_pct is None else f"{run.gap_pct:.2f} %"
+    st.success(f"Scored {run.label}: {run.summary['legs_km']:.0f} km of legs, {run.summary['hours']:.1f} h, "
+               f"gap to our optimum {gap}.")
+
+
+with st.expander("Score your own route (RTZ, GPX, GeoJSON, CSV)", expanded=not state.get(state.RUNS)):
+    st.caption(
+        f"Scored like `arctic-route score`, under the current weights and data and {voyage.model_caption()} "
+        "(set them on the Route planner page). Start and goal are the file's first and last waypoints; the gap "
+        "is to our certified optimum between them."
+    )
+    up = st.file_uploader("Route file", type=sorted(runs.UPLOAD_FORMATS), key="compare.route_upload")
+    if st.button("Score this route", type="primary", disabled=up is None, key="compare.score") and up is not None:
+        score_uploaded(up)
+
 kept: list[runs.Run] = state.get(state.RUNS)
 if not kept:
-    st.info("No runs yet: on the Route planner page pick a solver and press **Run and keep**.")
+    st.info("No runs yet: on the Route planner page pick a solver and press **Run and keep**, "
+            "or score a route file above.")
     st.stop()
 
-rows = [r.row() for r in kept]
-table = pd.DataFrame(rows).set_index("run")
+table = pd.DataFrame([r.row() for r in kept]).set_index("run")
 st.dataframe(
     table,
     width="stretch",
     column_config={
         "objective": st.column_config.NumberColumn("objective", format="%.2f"),
         "gap_pct": st.column_config.NumberColumn("gap to optimum %", format="%.3f"),
-        "km": st.column_config.NumberColumn("km", format="%.0f"),
+        "km": st.column_config.NumberColumn("km (cells)", format="%.0f"),
         "zigzag_pct": st.column_config.NumberColumn("zigzag %", format="%.1f"),
-        "co2_t": st.column_config.NumberColumn("CO2 t", format="%.1f"),
+        "co2_t": st.column_config.NumberColumn("CO2 t (paper)", format="%.1f"),
+        "legs_km": st.column_config.NumberColumn("km (legs)", format="%.0f"),
+        "hours": st.column_config.NumberColumn("hours", format="%.1f"),
+        "fuel_t": st.column_config.NumberColumn("fuel t", format="%.1f"),
+        "co2_t_fuel": st.column_config.NumberColumn("CO2 t (fuel)", format="%.1f"),
+        "worst_rio": st.column_config.NumberColumn("worst RIO", format="%.1f"),
         "solve_s": st.column_config.NumberColumn("solve s", format="%.3f"),
     },
 )
 c1, c2 = st.columns([1, 3])
 c1.download_button(
-    "Download comparison (CSV)", runs.rows_csv(kept), file_name="route_comparison.csv", mime="text/csv", width="stretch"
+    "Download comparison (CSV)", runs.rows_csv(kept), file_name="route_comparison.csv", mime="text/csv",
+    width="stretch", on_click="ignore",
 )
 if c2.button("Clear all runs", help="Forget every run of this session"):
     state.put(state.RUNS, [])
     st.rerun()
 
-tab_map, tab_bars, tab_profile, tab_files = st.tabs(["Map", "Metrics", "Ice along the route", "Downloads"])
+tab_map, tab_bars, tab_profile, tab_files = st.tabs(["Map", "Metrics", "Ice along the route", "Route files"])
 with tab_map:
-    loaded = widgets.load_scenario()
     if loaded is not None:
         aoi, G, F = loaded
-        same = [
-            r for r in kept if r.summary["aoi"] == aoi.name and r.summary["resolution"] == int(state.get(state.RES))
-        ]
+        res = int(state.get(state.RES))
+        same = [r for r in kept if r.summary["aoi"] == aoi.name and r.summary["resolution"] == res]
         if len(same) < len(kept):
             st.caption(f"{len(kept) - len(same)} run(s) on another corridor or resolution are not drawn.")
-        widgets.ice_map(
-            G,
-            F,
-            aoi,
-            routes=widgets.route_layers(same, None, aoi.name, int(state.get(state.RES))),
-            selectable=False,
-            key="compare_map",
-        )
+        overlay = mapview.route_overlay(same, None, aoi.name, res, legs_of=same)
+        mapview.ice_map(G, F, aoi, overlay=overlay, selectable=False, key="compare_map")
         st.html(
             " ".join(
                 f'<span style="display:inline-block;width:18px;height:4px;background:rgb{tuple(r.color)};'
@@ -74,16 +109,22 @@ with tab_profile:
     )
 with tab_files:
     for r in kept:
-        cols = st.columns([3, 1, 1])
-        cols[0].markdown(f"**{r.label}** — {r.summary['km']:.0f} km, objective {r.summary['objective']:.2f}")
-        cols[1].download_button(
-            "GeoJSON",
-            runs.geojson_text(r),
-            file_name=f"route_{r.run_id}_{r.solver}.geojson",
-            mime="application/geo+json",
-            key=f"dl_{r.run_id}",
-            width="stretch",
-        )
-        if cols[2].button("Remove", key=f"rm_{r.run_id}", width="stretch"):
-            state.put(state.RUNS, [x for x in kept if x.run_id != r.run_id])
-            st.rerun()
+        with st.container(border=True):
+            cols = st.columns([3, 1, 1])
+            s = r.summary
+            hours = f", {s['hours']:.1f} h" if s.get("hours") is not None else ""
+            cols[0].markdown(f"**{r.label}** — {s['km']:.0f} km, objective {s['objective']:.2f}{hours}")
+            cols[1].download_button(
+                "Cells (GeoJSON)",
+                runs.geojson_text(r),
+                file_name=f"route_{r.run_id}_{r.solver}_cells.geojson",
+                mime="application/geo+json",
+                key=f"dl_{r.run_id}",
+                width="stretch",
+                on_click="ignore",
+                help="The cell route (hexagon centres) with the paper's metrics",
+            )
+            if cols[2].button("Remove", key=f"rm_{r.run_id}", width="stretch"):
+                state.put(state.RUNS, [x for x in kept if x.run_id != r.run_id])
+                st.rerun()
+            voyage.route_downloads(r, key="compare_dl")

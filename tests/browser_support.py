@@ -1,9 +1,18 @@
-"""Helpers for driving the dashboard in Debian's headless Chromium (browser test and dashboard benchmark)."""
+"""Helpers for driving the dashboard in Debian's headless Chromium (browser test and dashboard benchmark),
+and :class:`LightSession`, a browser-less client of Streamlit's websocket protocol for many concurrent sessions.
+
+The light client does what the browser's frontend does for our pages: sends ``rerun_script`` with the
+query string, the current page and every widget value it has set, keeps the elements of the last run by
+delta path, resolves cached messages (``ref_hash``) and reports which it holds, and acknowledges the map
+component's base layers (``ui.deckmap``) the way the map frame does.
+"""
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import io
+import json
 import logging
 import math
 import os
@@ -13,6 +22,7 @@ import sys
 import time
 import urllib.request
 from collections.abc import Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -28,7 +38,9 @@ CHROMIUM_ARGS = (
     "--disable-sync",
     "--no-first-run",
 )
-DECK_CANVAS = "[data-testid='stDeckGlJsonChart'] canvas"
+#: The planner's map: the ``ui.deckmap`` component frame (its deck.gl canvas fills it).
+MAP_FRAME = "iframe[title='ui.deckmap.deckmap']"
+DECK_CANVAS = MAP_FRAME  # what screenshots and clicks aim at
 
 log = logging.getLogger(__name__)
 
@@ -109,6 +121,44 @@ def ice_pixel_fraction(png: bytes) -> float:
     return blue / max(len(px), 1)
 
 
+def map_frame(page: Any, timeout_s: float = 60.0) -> Any:
+    """The map component's frame (waits until it is attached and its script has set ``window.__deckmap``)."""
+    page.locator(MAP_FRAME).first.wait_for(state="attached", timeout=timeout_s * 1000)
+    deadline = time.perf_counter() + timeout_s
+    while time.perf_counter() < deadline:
+        for f in page.frames:
+            if "/component/ui.deckmap.deckmap/" in f.url:
+                with contextlib.suppress(Exception):
+                    if f.evaluate("() => !!window.__deckmap"):
+                        return f
+        time.sleep(0.1)
+    msg = f"no map frame within {timeout_s} s"
+    raise TimeoutError(msg)
+
+
+def map_state(frame: Any) -> dict[str, Any]:
+    """What the map frame reports: renders, base and overlay loads, the last drawn state (revision, time)."""
+    return frame.evaluate(
+        "() => { const s = window.__deckmap; return {renders: s.renders, baseLoads: s.baseLoads, "
+        "overlayLoads: s.overlayLoads, lastDrawn: s.lastDrawn, errors: s.errors, have: [...s.bases.keys()]}; }"
+    )
+
+
+def wait_redrawn(frame: Any, previous_revision: str | None, timeout_s: float = 30.0) -> dict[str, Any]:
+    """Wait until the map frame shows another request than ``previous_revision`` with its legs; its lastDrawn.
+
+    The planner's revisions are ``<request hash>:route`` (the new route drawn) and then
+    ``<request hash>:voyage`` (its legs and waypoints added by the second fragment run).
+    """
+    frame.wait_for_function(
+        "(prev) => { const d = window.__deckmap.lastDrawn; return d && d.revision.split(':')[0] !== prev "
+        "&& d.revision.endsWith(':voyage'); }",
+        arg=(previous_revision or "").split(":")[0],
+        timeout=timeout_s * 1000,
+    )
+    return map_state(frame)["lastDrawn"]
+
+
 def wait_map_drawn(page: Any, timeout_s: float = 60.0, min_fraction: float = 0.03) -> float:
     """Wait until the deck canvas shows ice hexagons; returns when (perf_counter)."""
     deadline = time.perf_counter() + timeout_s
@@ -146,3 +196,226 @@ def wait_idle(page: Any, timeout_s: float = 60.0) -> None:
         "() => !document.querySelector(\"[data-testid='stStatusWidget']\")", timeout=timeout_s * 1000
     )
     page.wait_for_timeout(1500)
+
+
+# ----------------------------------------------------------------------------- light websocket client
+@dataclass
+class RunResult:
+    """One script run as the client saw it (times from sending the BackMsg, seconds)."""
+
+    status: int | None = None
+    t_first: float | None = None  # first message of the run
+    t_route: float | None = None  # the first map delta (the new route; its legs may follow in a rerun)
+    t_map: float | None = None  # the last map delta (the state the run ends with)
+    t_done: float | None = None  # script_finished
+    bytes_in: int = 0
+    messages: int = 0
+    map_bytes: int = 0  # size of the map component's delta
+    base_bytes: int = 0  # base layers carried by it (0 when the client already held them)
+
+
+@dataclass
+class LightSession:
+    """One dashboard session over ``ws://host/_stcore/stream``."""
+
+    base_url: str
+    query: str = ""
+    map_key: str = "ice_map"
+    elements: dict[tuple[int, ...], Any] = field(default_factory=dict)
+    widgets: dict[str, Any] = field(default_factory=dict)  # widget id -> WidgetState proto
+    cache: dict[str, Any] = field(default_factory=dict)  # hash -> cacheable ForwardMsg
+    page_hash: str = ""
+    held_bases: list[str] = field(default_factory=list)
+    runs: int = 0
+    fragments: dict[str, str] = field(default_factory=dict)  # widget id -> id of the fragment that drew it
+
+    def __post_init__(self) -> None:
+        self._ws: Any = None
+        self._reader: asyncio.Task[None] | None = None
+        self._run: RunResult | None = None
+        self._t0 = 0.0
+        self._done = asyncio.Event()
+        self._stale: set[tuple[int, ...]] = set()
+        self.connect_s = 0.0
+
+    # -------------------------------------------------------------- connection
+    async def open(self) -> RunResult:
+        """Connect and run the app once (the page load); returns the first run's result."""
+        from websockets.asyncio.client import connect
+
+        url = self.base_url.replace("http://", "ws://") + "/_stcore/stream"
+        t = time.perf_counter()
+        self._ws = await connect(url, subprotocols=["streamlit"], origin=self.base_url, max_size=None,
+                                 compression=None, open_timeout=60, ping_interval=None)
+        self.connect_s = time.perf_counter() - t
+        self._reader = asyncio.create_task(self._read())
+        return await self.rerun()
+
+    async def close(self) -> None:
+        """Close the websocket."""
+        if self._reader is not None:
+            self._reader.cancel()
+            with contextlib.suppress(asyncio.CancelledError, Exception):
+                await self._reader
+        if self._ws is not None:
+            await self._ws.close()
+
+    # -------------------------------------------------------------- script runs
+    async def rerun(self, timeout_s: float = 120.0, *, fragment: str = "") -> RunResult:
+        """Send ``rerun_script`` with the current widget states and wait for the run to finish.
+
+        ``fragment``: the id of the fragment to rerun alone (what the browser sends when a widget
+        inside an ``st.fragment`` changes); "" reruns the page.
+        """
+        from streamlit.proto.BackMsg_pb2 import BackMsg
+
+        msg = BackMsg()
+        cs = msg.rerun_script
+        cs.query_string = self.query
+        cs.page_script_hash = self.page_hash
+        cs.fragment_id = fragment
+        cs.widget_states.widgets.extend(self.widgets.values())
+        cs.cached_message_hashes.extend(self.cache)
+        self._run = RunResult()
+        self._stale = set(self.elements)
+        self._done.clear()
+        self._t0 = time.perf_counter()
+        await self._ws.send(msg.SerializeToString())
+        await asyncio.wait_for(self._done.wait(), timeout_s)
+        self.runs += 1
+        run = self._run
+        comp = self.component(self.map_key)
+        if self._needs_ack():  # the map frame acknowledges new base layers with a component value
+            await self.rerun(timeout_s, fragment=self.fragments.get(comp.id, ""))
+        return run
+
+    async def change(self, widget_id: str, timeout_s: float = 120.0) -> RunResult:
+        """Rerun after a change of ``widget_id`` (its fragment alone when it is in one, as the browser does)."""
+        return await self.rerun(timeout_s, fragment=self.fragments.get(widget_id, ""))
+
+    def _needs_ack(self) -> bool:
+        comp = self.component(self.map_key)
+        if comp is None:
+            return False
+        key = json.loads(comp.json_args).get("base_key")
+        if key in self.held_bases:
+            return False
+        if not any(s.key == "base" for s in comp.special_args):
+            return False
+        self.held_bases = [*self.held_bases[-3:], key]
+        self.set_json(comp.id, {"have": self.held_bases, "need": None, "click": None})
+        return True
+
+    async def _read(self) -> None:
+        from streamlit.proto.ForwardMsg_pb2 import ForwardMsg
+
+        async for raw in self._ws:
+            t = time.perf_counter() - self._t0
+            fm = ForwardMsg()
+            fm.ParseFromString(raw)
+            run = self._run
+            if run is not None:
+                run.bytes_in += len(raw)
+                run.messages += 1
+                if run.t_first is None:
+                    run.t_first = t
+            kind = fm.WhichOneof("type")
+            if kind == "ref_hash":
+                cached = self.cache.get(fm.ref_hash)
+                if cached is None:
+                    continue
+                path = tuple(fm.metadata.delta_path)
+                fm = cached
+                kind = "delta"
+            else:
+                path = tuple(fm.metadata.delta_path)
+                if fm.metadata.cacheable and fm.hash:
+                    self.cache[fm.hash] = fm
+            if kind == "delta" and fm.delta.WhichOneof("type") == "new_element":
+                el = fm.delta.new_element
+                self.elements[path] = el
+                self._stale.discard(path)
+                kind_el = el.WhichOneof("type")
+                wid = getattr(getattr(el, kind_el), "id", "") if kind_el else ""
+                if wid and fm.delta.fragment_id:
+                    self.fragments[wid] = fm.delta.fragment_id
+                is_map = el.WhichOneof("type") == "component_instance" and el.component_instance.id.endswith(
+                    self.map_key
+                )
+                if run is not None and is_map:
+                    run.t_route = t if run.t_route is None else run.t_route
+                    run.t_map = t
+                    run.map_bytes = len(raw)
+                    run.base_bytes = sum(len(s.bytes) for s in el.component_instance.special_args if s.key == "base")
+            elif kind == "navigation":
+                default = next((p.page_script_hash for p in fm.navigation.app_pages if p.is_default), "")
+                self.page_hash = self.page_hash or fm.navigation.page_script_hash or default
+            elif kind == "new_session" and not self.page_hash:
+                self.page_hash = fm.new_session.page_script_hash
+            elif kind == "script_finished" and run is not None:
+                run.status = int(fm.script_finished)
+                run.t_done = t
+                if fm.script_finished == 0:  # a full run: what it did not draw is gone
+                    for p in self._stale:
+                        self.elements.pop(p, None)
+                if fm.script_finished != 2:  # FINISHED_EARLY_FOR_RERUN: another run follows
+                    self._done.set()
+
+    # -------------------------------------------------------------- widgets and elements
+    def _of_type(self, kind: str) -> list[Any]:
+        return [getattr(el, kind) for _, el in sorted(self.elements.items()) if el.WhichOneof("type") == kind]
+
+    def widget_id(self, kind: str, key: str) -> str:
+        """The id of the widget of type ``kind`` whose user key is ``key`` (ids end in ``-<key>``)."""
+        for w in self._of_type(kind):
+            if w.id.endswith(f"-{key}"):
+                return str(w.id)
+        msg = f"no {kind} with key {key!r} on the page"
+        raise KeyError(msg)
+
+    def set_slider(self, key: str, value: float) -> str:
+        """Set a slider's value (sent with the next rerun); returns the widget id."""
+        from streamlit.proto.WidgetStates_pb2 import WidgetState
+
+        ws = WidgetState(id=self.widget_id("slider", key))
+        ws.double_array_value.data.append(float(value))
+        self.widgets[ws.id] = ws
+        return str(ws.id)
+
+    def set_choice(self, kind: str, key: str, label: str) -> str:
+        """Pick ``label`` (the option as shown) in a selectbox, radio or segmented control; returns the widget id."""
+        from streamlit.proto.WidgetStates_pb2 import WidgetState
+
+        ws = WidgetState(id=self.widget_id(kind, key))
+        if kind == "button_group":
+            ws.string_array_value.data.append(label)
+        else:
+            ws.string_value = label
+        self.widgets[ws.id] = ws
+        return str(ws.id)
+
+    def set_json(self, widget_id: str, value: Any) -> None:
+        """Set a JSON-valued widget (a component)."""
+        from streamlit.proto.WidgetStates_pb2 import WidgetState
+
+        self.widgets[widget_id] = WidgetState(id=widget_id, json_value=json.dumps(value))
+
+    def component(self, key: str) -> Any:
+        """The component instance whose key is ``key`` (None when not on the page)."""
+        for c in self._of_type("component_instance"):
+            if c.id.endswith(key):
+                return c
+        return None
+
+    def map_args(self) -> dict[str, Any]:
+        """JSON args of the map component of the last run."""
+        comp = self.component(self.map_key)
+        return {} if comp is None else json.loads(comp.json_args)
+
+    def metric(self, label: str) -> str | None:
+        """Body of the first metric tile called ``label``."""
+        return next((m.body for m in self._of_type("metric") if m.label == label), None)
+
+    def errors(self) -> list[str]:
+        """Texts of the error alerts on the page."""
+        return [a.body for a in self._of_type("alert") if a.format == 1]

@@ -1,8 +1,10 @@
-"""Real-browser test: the dashboard in Debian's headless Chromium (click two sea hexes, run exact, see the route)."""
+"""Real-browser tests: the dashboard in Debian's headless Chromium (click two sea hexes, run exact, see the route
+and its legs; the globe view; a weight change redraws the route without re-sending the ice layer)."""
 
 from __future__ import annotations
 
 import re
+import time
 from pathlib import Path
 
 import numpy as np
@@ -13,11 +15,14 @@ from browser_support import (
     ROOT,
     ice_pixel_fraction,
     launch_chromium,
+    map_frame,
+    map_state,
     mercator_px,
     running_app,
     wait_healthy,
     wait_idle,
     wait_map_drawn,
+    wait_redrawn,
 )
 
 pytestmark = [
@@ -66,10 +71,11 @@ def test_click_two_hexes_and_run_exact(tmp_path: Path) -> None:
     with running_app(log_path=tmp_path / "streamlit.log") as (base, proc, _), playwright_api.sync_playwright() as p:
         wait_healthy(base, proc)
         browser = launch_chromium(p)
-        page = browser.new_page(viewport={"width": 1440, "height": 900})
+        page = browser.new_page(viewport={"width": 1440, "height": 1000})
         try:
             page.goto(f"{base}/?preset={PRESET}&view=flat")
             wait_map_drawn(page)
+            wait_idle(page)
             box = page.locator(DECK_CANVAS).first.bounding_box()
             assert box is not None
             (start_cell, sx, sy), (goal_cell, gx, gy) = _targets(box["width"], box["height"])
@@ -77,17 +83,23 @@ def test_click_two_hexes_and_run_exact(tmp_path: Path) -> None:
             _click_until(page, gx, gy, f"Goal set to sea cell {goal_cell}")
             page.get_by_role("button", name="Run and keep").click()
             page.get_by_text(re.compile(r"Run #1 exact")).wait_for(timeout=60_000)
+            wait_idle(page)
             body = page.inner_text("body")
-            for label in ("Objective", "Gap to optimum", "Selected nodes", "Distance", "Zigzag", "CO2", "Solve time"):
+            for label in ("Objective", "Gap to optimum", "Selected nodes", "Distance", "Zigzag", "CO2", "Solve time",
+                          "ETA", "Sailing time", "Fuel", "CO2 (fuel)", "Worst RIO"):
                 assert label in body
             assert re.search(r"\d+ km", body), "no route distance shown"
             assert "Traceback" not in body
+            wait_idle(page)
+            downloads = page.locator("[data-testid='stDownloadButton']").all_inner_texts()
+            assert {"RTZ", "GPX", "CSV", "GeoJSON"} <= {t.strip() for t in downloads}, downloads
             wait_idle(page)
             page.locator(DECK_CANVAS).first.scroll_into_view_if_needed()
             wait_map_drawn(page)
             page.screenshot(path=str(ARTIFACTS / "dashboard_flat_route.png"), full_page=True)
             canvas_png = page.locator(DECK_CANVAS).first.screenshot()
             assert _route_pixels(canvas_png) > 20, "the route line is not drawn on the map"
+            assert not map_state(map_frame(page))["errors"]
         finally:
             browser.close()
 
@@ -107,6 +119,41 @@ def test_globe_view_renders(tmp_path: Path) -> None:
             assert ice_pixel_fraction(page.locator(DECK_CANVAS).first.screenshot()) > 0.05
         finally:
             browser.close()
+
+
+def test_weight_change_redraws_the_route_without_resending_the_ice_layer(tmp_path: Path) -> None:
+    """Websocket frames of a weight change: the new route and metrics, never the ice layer again."""
+    frames: list[tuple[float, int]] = []
+    with running_app(log_path=tmp_path / "streamlit.log") as (base, proc, _), playwright_api.sync_playwright() as p:
+        wait_healthy(base, proc)
+        browser = launch_chromium(p)
+        page = browser.new_page(viewport={"width": 1440, "height": 1000})
+        page.on("websocket", lambda ws: ws.on("framereceived", lambda data: frames.append((time.time(), len(data)))))
+        try:
+            page.goto(f"{base}/?preset={PRESET}&view=flat")
+            wait_map_drawn(page)
+            frame = map_frame(page)
+            page.locator(".st-key-w-group").get_by_text("Geometry").click()
+            wait_idle(page)
+            first = map_state(frame)
+            assert first["baseLoads"] == 1 and first["lastDrawn"] is not None
+            base_frame = max(n for _, n in frames)  # the first map: the ice layer
+            n0 = len(frames)
+            slider = page.locator(".st-key-w-W_dist input[type=range]").first
+            slider.focus()
+            page.keyboard.press("End")  # W_dist 1 -> 10: a new route
+            drawn = wait_redrawn(frame, first["lastDrawn"]["revision"])
+            wait_idle(page)
+            after = map_state(frame)
+            sent = [n for _, n in frames[n0:]]
+        finally:
+            browser.close()
+    assert drawn["overlay"] != first["lastDrawn"]["overlay"], "the route on the map did not change"
+    assert after["baseLoads"] == 1, "the map frame loaded the ice layer again"
+    assert after["overlayLoads"] > first["overlayLoads"]
+    assert sent, "no websocket traffic for the weight change"
+    assert max(sent) < base_frame / 5, f"a {max(sent)} B frame after the weight change (ice layer {base_frame} B)"
+    assert sum(sent) < base_frame / 2, f"{sum(sent)} B for a weight change (ice layer {base_frame} B)"
 
 
 def _click_until(page: object, cx: float, cy: float, expect: str, attempts: int = 4) -> None:

@@ -74,11 +74,40 @@ def hex_layer(
     var_map: str | None,
     day: int,
     layer: str,
+    ice_class: str | None = None,
 ) -> tuple[str, float, float, int]:
-    """(records JSON, vmin, vmax, n cells) of the ice map layer for one day."""
+    """(records JSON, vmin, vmax, n cells) of the ice map layer for one day.
+
+    The POLARIS layer needs ``ice_class`` (the class in force): its RIO and operating level come
+    from the same per-cell assessment the route is built on (``CellShip.polaris``).
+    """
     _, G, F = stages(preset, aoi_path, aoi_mtime, res, data_path, data_mtime, var_map)
-    recs, (vmin, vmax) = viz.hex_records(grid.cells_to_str(G.cells), F.day(day), layer, F.missing)
+    values = F.day(day)
+    if layer == "polaris" and ice_class:
+        from arctic_core.routing import ship as ship_mod
+
+        pol = ship_mod.assess_ship(G, values, ice_class=ice_class, missing=frozenset(F.missing)).polaris
+        if pol is not None:
+            values = {**values, viz.RIO_KEY: pol.rio, viz.LEVEL_KEY: pol.level}
+    recs, (vmin, vmax) = viz.hex_records(grid.cells_to_str(G.cells), values, layer, F.missing)
     return viz.records_json(recs), vmin, vmax, len(recs)
+
+
+@st.cache_data(show_spinner=False, max_entries=32)
+def base_layers(
+    hex_key: tuple[Any, ...], bbox: tuple[float, float, float, float], view: str
+) -> tuple[str, str, float, float]:
+    """(JSON, content key, vmin, vmax) of the map's heavy layers: ocean, land, ice cells of ``hex_key``, graticule.
+
+    ``hex_key`` is the argument tuple of :func:`hex_layer`. The key lets the browser keep the
+    layers across reruns (``ui.deckmap``): they change only with the scenario, day, colouring,
+    ice class or projection, never with a weight.
+    """
+    js, vmin, vmax, _ = hex_layer(*hex_key)
+    layer = hex_key[8]
+    hl = viz.HIGHLIGHT_POLARIS if layer == "polaris" else viz.HIGHLIGHT
+    text = viz.base_layers_json(js, land=land_layer(bbox), view=view, highlight=hl)
+    return text, viz.digest(text), vmin, vmax
 
 
 @st.cache_data(show_spinner=False, max_entries=16)
@@ -102,11 +131,11 @@ def solver_choices() -> list[tuple[str, str, bool, str]]:
 
 @st.cache_data(show_spinner=False, max_entries=16)
 def inspect_data(path: str, path_mtime: float | None, var_map: str | None) -> dict[str, Any]:
-    """:func:`arctic_core.data.icedata.inspect_ice_file` summary (raises the core's DataError on a bad file)."""
-    from arctic_core.data import icedata
+    """:func:`arctic_core.data.inspect.inspect_ice_file` summary (raises the core's DataError on a bad file)."""
+    from arctic_core.data import inspect
 
     del path_mtime
-    return icedata.inspect_ice_file(path, var_map=var_map or None)
+    return inspect.inspect_ice_file(path, var_map=var_map or None)
 
 
 def save_upload(data: bytes, name: str) -> Path:

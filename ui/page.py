@@ -29,6 +29,10 @@ def setup() -> None:
     cache.solver_warm_up()
     state.sync_query_params()
     widgets.scenario_sidebar()
+    bad = state.get(state.QP_MESSAGES)
+    if bad:
+        st.warning("Ignored in the link: " + "; ".join(bad), icon=":material/link_off:")
+        state.put(state.QP_MESSAGES, [])
 
 
 @contextlib.contextmanager

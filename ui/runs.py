@@ -1,28 +1,45 @@
-"""Per-session runs: solve a request through the core, keep a light record, table rows and downloads.
+"""Per-session runs: solve a request (or score an uploaded route) through the core, keep a light record, downloads.
 
-A :class:`Run` keeps only what the pages show (route geometry, summary, profile) and
-never the problem arrays, so a session can hold a dozen runs cheaply. Runs live in
-``st.session_state`` (``ui.state.RUNS``), never in a cache, so sessions never see each
-other's runs.
+A :class:`Run` keeps only what the pages show (route geometry, summary with the voyage,
+profile) and never the problem arrays, so a session can hold a dozen runs cheaply. Runs live
+in ``st.session_state`` (``ui.state.RUNS``), never in a cache, so sessions never see each
+other's runs. Nothing here imports Streamlit.
 """
 
 from __future__ import annotations
 
 import csv
 import dataclasses
+import datetime as dt
 import io
 import json
 import time
+from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from arctic_core import pipeline, viz
-from arctic_core.io import export
+from arctic_core.errors import InvalidInputError
+from arctic_core.io import export, route_files
+from arctic_core.routing import sailing, scoring
+from arctic_core.routing.metrics import evaluate_route
 from arctic_core.solvers.exact import solve_exact
+
+#: Route file formats offered for download, in button order: (format, label, file extension).
+DOWNLOADS: tuple[tuple[str, str, str], ...] = (
+    ("rtz", "RTZ", "rtz"),
+    ("gpx", "GPX", "gpx"),
+    ("csv", "CSV", "csv"),
+    ("geojson", "GeoJSON", "geojson"),
+)
+#: Upload extensions -> route format.
+UPLOAD_FORMATS = {"rtz": "rtz", "gpx": "gpx", "geojson": "geojson", "json": "geojson", "csv": "csv"}
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Run:
-    """One solved route as the dashboard shows it."""
+    """One solved (or scored) route as the dashboard shows it."""
 
     run_id: int
     label: str
@@ -30,13 +47,21 @@ class Run:
     request: pipeline.RouteRequest
     solver: str
     time_limit_s: float
-    summary: dict[str, Any]
+    summary: dict[str, Any]  # RouteOutcome.summary() (with the voyage keys when there is a voyage)
     lat: list[float]
     lng: list[float]
     cells: list[str]
     profile: dict[str, list[float]]
     optimum: float | None  # certified exact objective of the same problem (None if only a bound)
     wall_s: float
+    kind: str = "solved"  # "solved" | "uploaded"
+    source: str | None = None  # the uploaded file's name
+    pending: Any = dataclasses.field(default=None, repr=False)  # BuiltProblem until the voyage is added
+
+    @property
+    def voyage_pending(self) -> bool:
+        """Whether the legs, ETA and fuel are still to be computed (:func:`complete`)."""
+        return self.pending is not None
 
     @property
     def gap_pct(self) -> float | None:
@@ -45,19 +70,34 @@ class Run:
             return None
         return 100.0 * (self.summary["objective"] - self.optimum) / max(abs(self.optimum), 1e-12)
 
+    @property
+    def has_voyage(self) -> bool:
+        """Whether the run carries legs (a route of two cells or more)."""
+        return bool(self.summary.get("legs"))
+
     def row(self) -> dict[str, Any]:
         """The comparison-table row (also the CSV row)."""
         s = self.summary
+        pol = s.get("polaris") or {}
         return {
             "run": self.label,
             "solver": self.solver,
             "status": s["status"],
+            "objective_kind": s.get("objective_kind", "paper"),
             "objective": s["objective"],
             "gap_pct": self.gap_pct,
             "selected_nodes": s["selected_nodes"],
             "km": s["km"],
             "zigzag_pct": s["zigzag_pct"],
             "co2_t": s["co2_kg"] / 1000.0,
+            "legs_km": s.get("legs_km"),
+            "hours": s.get("hours"),
+            "fuel_t": s.get("fuel_t"),
+            "co2_t_fuel": s.get("co2_t_fuel"),
+            "worst_rio": pol.get("worst_rio"),
+            "vessel": s.get("vessel"),
+            "ice_class": pol.get("ice_class"),
+            "arrive": s.get("arrive"),
             "solve_s": s["solve_seconds"],
             "start": s["start"]["cell"],
             "goal": s["goal"]["cell"],
@@ -67,26 +107,43 @@ class Run:
         }
 
     def geojson(self) -> dict[str, Any]:
-        """The route as a GeoJSON FeatureCollection (split at ±180°) with its metrics."""
+        """The cell route as a GeoJSON FeatureCollection (split at ±180°) with its metrics."""
         s = self.summary
-        props = {
-            k: s[k]
-            for k in (
-                "solver",
-                "status",
-                "objective",
-                "km",
-                "zigzag_pct",
-                "co2_kg",
-                "selected_nodes",
-                "solve_seconds",
-                "aoi",
-                "date",
-                "resolution",
-            )
-        }
+        keys = ("solver", "status", "objective", "km", "zigzag_pct", "co2_kg", "selected_nodes", "solve_seconds",
+                "aoi", "date", "resolution", "hours", "fuel_t", "co2_t_fuel", "vessel")
+        props = {k: s.get(k) for k in keys}
         props.update(run=self.label, gap_pct=self.gap_pct, weights=self.request.weights.to_dict())
         return export.route_feature_collection(self.lat, self.lng, self.cells, props)
+
+    def planned_route(self) -> route_files.PlannedRoute:
+        """The run's legs as a PlannedRoute (waypoints with ETA, leg speed and RIO) for RTZ / GPX / CSV / GeoJSON."""
+        s = self.summary
+        wps = s.get("legs") or []
+        if len(wps) < 2:
+            msg = f"run {self.label} has no legs to write (a route of fewer than two cells)"
+            raise InvalidInputError(msg)
+        pol = s.get("polaris") or {}
+        leg_rio = [w["rio"] for w in wps[1:]]
+        rio = [float(r) for r in leg_rio] if pol.get("ice_class") and None not in leg_rio else None
+        return route_files.build_planned_route(
+            [w["lat"] for w in wps],
+            [w["lon"] for w in wps],
+            name=f"{s['aoi']} {s['start']['cell']}->{s['goal']['cell']}",
+            vessel_name=s.get("vessel"),
+            departure=dt.datetime.fromisoformat(s["depart"]),
+            speed_kn=[max(float(w["speed_kn"] or 0.0), 0.1) for w in wps[1:]],
+            rio=rio,
+            meta={"objective_kind": s.get("objective_kind", "paper"), "solver": self.solver, "km": s["km"],
+                  "run": self.label},
+        )
+
+    def route_file(self, fmt: str) -> bytes:
+        """Download body of the run's legs in route format ``fmt`` (see :data:`DOWNLOADS`)."""
+        return route_files.route_to_bytes(self.planned_route(), fmt)
+
+    def file_name(self, ext: str) -> str:
+        """Download file name of the run in a format."""
+        return f"route_{self.run_id}_{self.solver}.{ext}"
 
 
 def execute(
@@ -97,33 +154,50 @@ def execute(
     run_id: int,
     color: tuple[int, int, int],
     label: str | None = None,
+    voyage: bool = True,
 ) -> Run:
     """Build (cached stages) and solve ``request``; score against the certified optimum.
 
+    With ``voyage=False`` the legs, ETA, fuel and POLARIS figures are left for :func:`complete`
+    (the planner draws the new route first and adds them on the next fragment run).
     Raises whatever the core raises (``ArcticCoreError`` subclasses); the page shows it.
     """
     t0 = time.perf_counter()
     built = pipeline.build_problem(request)
-    outcome = pipeline.solve_problem(built, solver, time_limit_s=time_limit_s)
+    if voyage:
+        outcome = pipeline.solve_problem(built, solver, time_limit_s=time_limit_s)
+    else:
+        from arctic_core import solvers
+        from arctic_core.routing.metrics import evaluate_route as evaluate
+
+        result = solvers.solve(built.problem, solver, time_limit_s=time_limit_s)
+        outcome = pipeline.RouteOutcome(built, result, evaluate(built.problem, result.nodes), None)
     if solver == "exact":
         optimum = outcome.metrics.objective if outcome.result.optimal else None
     else:
         ref = solve_exact(built.problem)
         optimum = float(ref.objective_reported) if ref.optimal and ref.objective_reported is not None else None
-    return _record(
-        outcome,
-        run_id=run_id,
-        color=color,
-        label=label or f"#{run_id} {solver}",
-        solver=solver,
-        time_limit_s=time_limit_s,
-        optimum=optimum,
-        wall_s=time.perf_counter() - t0,
-    )
+    nodes = outcome.result.nodes
+    run = _record(built, nodes, outcome.summary(), run_id=run_id, color=color, label=label or f"#{run_id} {solver}",
+                  solver=solver, time_limit_s=time_limit_s, optimum=optimum, wall_s=time.perf_counter() - t0)
+    return run if voyage or len(nodes) < 2 else dataclasses.replace(run, pending=(built, np.asarray(nodes)))
+
+
+def complete(run: Run) -> Run:
+    """``run`` with its voyage (legs, ETA, fuel, CO2, POLARIS) when :func:`execute` left it out."""
+    if run.pending is None:
+        return run
+    t0 = time.perf_counter()
+    built, nodes = run.pending
+    v = pipeline.voyage_of(built, nodes)
+    summary = {**run.summary, **(v.summary() if v is not None else {})}
+    return dataclasses.replace(run, summary=summary, pending=None, wall_s=run.wall_s + time.perf_counter() - t0)
 
 
 def _record(
-    outcome: pipeline.RouteOutcome,
+    built: pipeline.BuiltProblem,
+    nodes: Any,
+    summary: dict[str, Any],
     *,
     run_id: int,
     color: tuple[int, int, int],
@@ -132,10 +206,11 @@ def _record(
     time_limit_s: float,
     optimum: float | None,
     wall_s: float,
+    kind: str = "solved",
+    source: str | None = None,
 ) -> Run:
-    built = outcome.built
-    nodes = outcome.result.nodes
     P = built.problem
+    nodes = np.asarray(nodes, dtype=np.int64)
     lat, lng = P.lat[nodes], P.lng[nodes]
     day = built.features.day(built.day)
     prof = viz.route_profile(lat, lng, {k: day[k][nodes] for k in ("thickness_m", "conc_frac") if k in day})
@@ -146,14 +221,73 @@ def _record(
         request=built.request,
         solver=solver,
         time_limit_s=time_limit_s,
-        summary=outcome.summary(),
+        summary=summary,
         lat=lat.tolist(),
         lng=lng.tolist(),
-        cells=list(outcome.metrics.cells),
+        cells=list(summary["cells"]),
         profile=prof,
         optimum=optimum,
         wall_s=wall_s,
+        kind=kind,
+        source=source,
     )
+
+
+def score_upload(
+    data: bytes, name: str, request: pipeline.RouteRequest, *, run_id: int, color: tuple[int, int, int]
+) -> Run:
+    """Score an uploaded route file under ``request``'s model and vessel (as ``arctic-route score`` does).
+
+    The start and goal are the file's first and last waypoints; the gap is to the certified
+    optimum between them. Raises the core's ``InvalidInputError`` (one line) for an unreadable
+    file or a route that crosses land, leaves the AOI or enters cells closed for the vessel.
+    """
+    t0 = time.perf_counter()
+    ext = Path(name).suffix.lower().lstrip(".")
+    fmt = UPLOAD_FORMATS.get(ext, ext)
+    route = route_files.parse_route(data, fmt, source=name, default_name=Path(name).stem or "route")
+    wps = route.waypoints
+    req = dataclasses.replace(request, start=(wps[0].lat, wps[0].lng), goal=(wps[-1].lat, wps[-1].lng))
+    built = pipeline.build_problem(req)
+    G, ship = built.graph, built.ship
+    closed = ship.closed if ship is not None else np.zeros(G.n_nodes, dtype=bool)
+    lat = np.array([w.lat for w in wps])
+    lng = np.array([w.lng for w in wps])
+    scored = scoring.score_waypoints(built.problem, G, closed, built.aoi, lat, lng, tuple(w.name for w in wps))
+    F = built.features
+    depart = sailing.parse_depart(req.depart, F.dates[built.day] if len(F.dates) else None)
+    days = sailing.day_ships([ship], [F.day(built.day).get("conc_frac", np.zeros(G.n_nodes))], depart.date())
+    voyage = sailing.sail(G, scored.legs, days, depart=depart)
+    best = solve_exact(built.problem)
+    optimum = evaluate_route(built.problem, best.nodes).objective if best.optimal else None
+    m = scored.metrics
+    summary: dict[str, Any] = {
+        "solver": "uploaded",
+        "status": "scored",
+        "resolution": req.res,
+        "optimal": False,
+        "objective": m.objective,
+        "objective_terms": m.terms,
+        "km": m.km,
+        "zigzag_sum": m.zigzag_sum,
+        "zigzag_pct": m.zigzag_pct,
+        "co2_kg": m.co2_kg,
+        "selected_nodes": m.selected_nodes,
+        "solve_seconds": 0.0,
+        "cells": m.cells,
+        "start": dataclasses.asdict(built.start),
+        "goal": dataclasses.asdict(built.goal),
+        "aoi": built.aoi.name,
+        "date": str(F.dates[built.day]) if len(F.dates) else None,
+        "warnings": list(built.warnings),
+        "notes": [f"{route.name}: {len(wps)} waypoints from {name}, scored under the current model and vessel"],
+        "objective_kind": req.objective,
+        "neighbours": req.neighbours,
+        **voyage.summary(),
+    }
+    return _record(built, scored.nodes, summary, run_id=run_id, color=color, label=f"#{run_id} {Path(name).name}",
+                   solver="uploaded", time_limit_s=0.0, optimum=optimum, wall_s=time.perf_counter() - t0,
+                   kind="uploaded", source=name)
 
 
 def rows_csv(runs: list[Run]) -> str:
@@ -169,5 +303,5 @@ def rows_csv(runs: list[Run]) -> str:
 
 
 def geojson_text(run: Run) -> str:
-    """Download body of a run's GeoJSON."""
+    """Download body of a run's cell-route GeoJSON."""
     return json.dumps(run.geojson(), indent=1, default=float)

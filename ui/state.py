@@ -6,6 +6,8 @@ Everything a user makes (start/goal, runs, uploaded data choice) lives in
 
 from __future__ import annotations
 
+import datetime as dt
+import re
 from typing import Any
 
 import streamlit as st
@@ -45,6 +47,22 @@ RUNS = "runs.list"
 RUN_COUNTER = "runs.counter"
 LAST_ERROR = "runs.last_error"
 CONC_DIR = "w.conc_direction"
+WEIGHT_GROUP = "w.group"  # the group of weight sliders on show (planner)
+# vessel and voyage
+VESSEL = "voyage.vessel"  # DEFAULT_VESSEL, a built-in profile name or UPLOADED_VESSEL
+VESSEL_FILE = "voyage.vessel_file"  # (path, file name, vessel name) of the uploaded TOML profile, or None
+ICE_CLASS = "voyage.ice_class"  # AUTO_CLASS or an IceClass value ("none" = not ice-strengthened)
+BUFFER = "voyage.buffer_rings"
+OBJECTIVE = "voyage.objective"
+NEIGHBOURS = "voyage.neighbours"
+DEPART_DATE = "voyage.depart_date"  # datetime.date or None (the ice day, 00:00 UTC)
+DEPART_TIME = "voyage.depart_time"
+UPLOAD_MESSAGE = "compare.upload_message"
+QP_MESSAGES = "qp.messages"  # URL parameters that were ignored, shown once
+
+DEFAULT_VESSEL = "default"
+UPLOADED_VESSEL = "uploaded"
+AUTO_CLASS = "auto"  # no explicit class: the paper's model, or the chosen vessel's own class
 
 
 def weight_key(name: str) -> str:
@@ -56,9 +74,13 @@ WEIGHT_KEYS = tuple(weight_key(s.name) for s in WEIGHT_SPECS)
 
 #: Widget keys whose values must survive switching pages (Streamlit drops the state of
 #: widgets that are not drawn on a run unless they are re-assigned).
+#: The corridor is one too: AppTest reruns a page file without the router (Streamlit's v1 multipage mode),
+#: which gives the sidebar's widgets new ids; a re-assigned value survives that.
 PERSISTENT_WIDGETS = (
+    PRESET,
     *WEIGHT_KEYS,
     CONC_DIR,
+    WEIGHT_GROUP,
     LAYER,
     VIEW,
     BASEMAP,
@@ -68,6 +90,13 @@ PERSISTENT_WIDGETS = (
     RES,
     DATA_PATH_INPUT,
     VAR_MAP_INPUT,
+    VESSEL,
+    ICE_CLASS,
+    BUFFER,
+    OBJECTIVE,
+    NEIGHBOURS,
+    DEPART_DATE,
+    DEPART_TIME,
 )
 
 
@@ -99,6 +128,17 @@ def defaults() -> dict[str, Any]:
         RUN_COUNTER: 0,
         LAST_ERROR: None,
         CONC_DIR: ConcDirection.HIGH.value,
+        WEIGHT_GROUP: WEIGHT_SPECS[0].group,
+        VESSEL: DEFAULT_VESSEL,
+        VESSEL_FILE: None,
+        ICE_CLASS: AUTO_CLASS,
+        BUFFER: 0,
+        OBJECTIVE: "paper",
+        NEIGHBOURS: 6,
+        DEPART_DATE: None,
+        DEPART_TIME: dt.time(0, 0),
+        UPLOAD_MESSAGE: None,
+        QP_MESSAGES: [],
     }
     for spec in WEIGHT_SPECS:
         d[weight_key(spec.name)] = spec.default
@@ -115,6 +155,15 @@ def init() -> None:
             ss[k] = ss[k]
 
 
+def keep(*keys: str | tuple[str, ...]) -> None:
+    """Re-assign widget values so they survive runs that do not draw their widgets (fragment reruns too)."""
+    ss = st.session_state
+    for k in keys:
+        for key in (k,) if isinstance(k, str) else k:
+            if key in ss:
+                ss[key] = ss[key]
+
+
 def get(key: str) -> Any:
     """Value of a key (after :func:`init`)."""
     return st.session_state[key]
@@ -125,9 +174,16 @@ def put(key: str, value: Any) -> None:
     st.session_state[key] = value
 
 
-#: Settings shared through the URL (?preset=small&res=5&layer=concentration&view=flat).
+# ----------------------------------------------------------------------------- URL (shareable settings)
+#: Always in the URL (?preset=small&res=5&layer=concentration&view=flat).
 QUERY_PARAMS = {"preset": PRESET, "res": RES, "layer": LAYER, "view": VIEW}
+#: In the URL only when not at their defaults: weights (``w=W_thick:4,W_conc:1.5``), the
+#: concentration direction, start/goal (``from``/``to`` = LAT,LNG), solver, vessel, ice class,
+#: the ice day, objective, neighbours, buffer rings and departure (``YYYY-MM-DDTHH:MM``).
+OPTIONAL_PARAMS = ("w", "conc", "from", "to", "solver", "vessel", "class", "day", "objective", "nb", "buffer",
+                   "depart")
 _QP_LOADED = "qp.loaded"
+_DAY_RE = re.compile(r"^\d{4}-\d{2}-\d{2}$")
 
 
 def sync_query_params() -> None:
@@ -136,24 +192,123 @@ def sync_query_params() -> None:
     qp = st.query_params
     if not ss.get(_QP_LOADED):
         ss[_QP_LOADED] = True
+        problems = []
         for name, key in QUERY_PARAMS.items():
             raw = qp.get(name)
             if raw is not None and raw in _allowed(key):
                 ss[key] = int(raw) if key == RES else raw
+            elif raw is not None:
+                problems.append(f"{name}={raw} (not one of {', '.join(sorted(_allowed(key)))})")
+        for name in OPTIONAL_PARAMS:
+            raw = qp.get(name)
+            if raw is None:
+                continue
+            try:
+                _read_param(name, raw)
+            except ValueError as exc:
+                problems.append(f"{name}={raw} ({exc})")
+        ss[QP_MESSAGES] = problems
         return
-    for name, key in QUERY_PARAMS.items():
-        value = str(ss.get(key))
-        if qp.get(name) != value:
+    want = shareable_params()
+    for name in (*QUERY_PARAMS, *OPTIONAL_PARAMS):
+        value = want.get(name)
+        if value is None:
+            if name in qp:
+                del qp[name]
+        elif qp.get(name) != value:
             qp[name] = value
 
 
-def _allowed(key: str) -> set[str]:
-    from arctic_core import viz
-    from arctic_core.grid import aoi
+def shareable_params() -> dict[str, str]:
+    """The URL parameters of the current settings (optional ones only when not at their defaults)."""
+    ss = st.session_state
+    out = {name: str(ss.get(key)) for name, key in QUERY_PARAMS.items()}
+    changed = [s for s in WEIGHT_SPECS if ss.get(weight_key(s.name)) != s.default]
+    if changed:
+        out["w"] = ",".join(f"{s.name}:{ss.get(weight_key(s.name)):g}" for s in changed)
+    if ss.get(CONC_DIR) != ConcDirection.HIGH.value:
+        out["conc"] = str(ss.get(CONC_DIR))
+    for name, key in (("from", START), ("to", GOAL)):
+        p = ss.get(key)
+        if p is not None:
+            out[name] = f"{p[0]:.4f},{p[1]:.4f}"
+    defaults_ = {"solver": "exact", "vessel": DEFAULT_VESSEL, "class": AUTO_CLASS, "objective": "paper",
+                 "nb": 6, "buffer": 0}
+    keys = {"solver": SOLVER, "vessel": VESSEL, "class": ICE_CLASS, "objective": OBJECTIVE, "nb": NEIGHBOURS,
+            "buffer": BUFFER}
+    for name, key in keys.items():
+        v = ss.get(key)
+        if v != defaults_[name] and not (name == "vessel" and v == UPLOADED_VESSEL):  # a file cannot be shared
+            out[name] = str(v)
+    if ss.get(DATE):
+        out["day"] = str(ss.get(DATE))
+    if ss.get(DEPART_DATE) is not None:
+        t = ss.get(DEPART_TIME) or dt.time(0, 0)
+        out["depart"] = f"{ss.get(DEPART_DATE).isoformat()}T{t.strftime('%H:%M')}"
+    return out
 
-    return {
-        PRESET: set(aoi.PRESETS),
-        RES: {str(r) for r in constants.RESOLUTIONS},
-        LAYER: set(viz.MAP_LAYERS),
-        VIEW: set(constants.VIEWS),
-    }[key]
+
+def _read_param(name: str, raw: str) -> None:
+    """Apply one optional URL parameter to the session state; ValueError (with the reason) when it is invalid."""
+    ss = st.session_state
+    if name == "w":
+        by_name = {s.name: s for s in WEIGHT_SPECS}
+        values = {}
+        for item in filter(None, raw.split(",")):
+            k, _, v = item.partition(":")
+            spec = by_name.get(k.strip())
+            if spec is None:
+                raise ValueError(f"unknown weight {k.strip()!r}")
+            x = float(v)
+            if not spec.low <= x <= spec.high:
+                raise ValueError(f"{spec.name} must be {spec.low:g}..{spec.high:g}")
+            values[weight_key(spec.name)] = int(x) if isinstance(spec.default, int) else x
+        ss.update(values)
+    elif name == "conc":
+        ss[CONC_DIR] = ConcDirection(raw).value
+    elif name in ("from", "to"):
+        from arctic_core import pipeline
+        from arctic_core.errors import ArcticCoreError
+
+        try:
+            ss[START if name == "from" else GOAL] = pipeline.parse_latlng(raw, name)
+        except ArcticCoreError as exc:
+            raise ValueError(str(exc)) from None
+    elif name in ("day", "depart"):
+        text = raw.strip()
+        if name == "day":
+            if not _DAY_RE.match(text):
+                raise ValueError("expected YYYY-MM-DD")
+            ss[DATE] = dt.date.fromisoformat(text).isoformat()
+        else:
+            t = dt.datetime.fromisoformat(text)
+            ss[DEPART_DATE], ss[DEPART_TIME] = t.date(), t.time().replace(second=0, microsecond=0)
+    else:
+        key = {"solver": SOLVER, "vessel": VESSEL, "class": ICE_CLASS, "objective": OBJECTIVE, "nb": NEIGHBOURS,
+               "buffer": BUFFER}[name]
+        allowed = _allowed(key)
+        if raw not in allowed:
+            raise ValueError(f"not one of {', '.join(sorted(allowed))}")
+        ss[key] = int(raw) if key in (NEIGHBOURS, BUFFER) else raw
+
+
+def _allowed(key: str) -> set[str]:
+    from arctic_core import solvers, viz
+    from arctic_core.grid import aoi
+    from arctic_core.routing.ship import MAX_BUFFER_RINGS, Objective
+    from arctic_core.voyage.ice_classes import IceClass
+    from arctic_core.voyage.profiles import builtin_vessels
+
+    table = {
+        PRESET: lambda: set(aoi.PRESETS),
+        RES: lambda: {str(r) for r in constants.RESOLUTIONS},
+        LAYER: lambda: set(viz.MAP_LAYERS),
+        VIEW: lambda: set(constants.VIEWS),
+        SOLVER: lambda: {c[0] for c in solvers.available_solvers()},
+        VESSEL: lambda: {DEFAULT_VESSEL, *builtin_vessels()},
+        ICE_CLASS: lambda: {AUTO_CLASS, *(c.value for c in IceClass)},
+        OBJECTIVE: lambda: {o.value for o in Objective},
+        NEIGHBOURS: lambda: {"6", "18"},
+        BUFFER: lambda: {str(i) for i in range(MAX_BUFFER_RINGS + 1)},
+    }
+    return table[key]()

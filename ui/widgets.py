@@ -1,4 +1,4 @@
-"""Dashboard widgets: scenario sidebar, grouped weight sliders, solver picker, start/goal controls, map, legend, errors.
+"""Dashboard widgets: scenario sidebar, grouped weight sliders, solver picker, start/goal controls, metrics, errors.
 
 Widgets read and write ``st.session_state`` through the keys in :mod:`ui.state` and hand
 the pages frozen core objects (``Weights``, ``RouteRequest``); no model logic here.
@@ -13,14 +13,13 @@ import logging
 from collections.abc import Sequence
 from typing import Any
 
-import h3
 import streamlit as st
 
 from arctic_core import pipeline, viz
 from arctic_core.config import WEIGHT_SPECS, ConcDirection, Weights
 from arctic_core.errors import ArcticCoreError
 from arctic_core.grid import aoi as aoi_mod
-from ui import cache, constants, runs, state
+from ui import cache, constants, runs, state, voyage
 from ui.runs import Run
 
 log = logging.getLogger(__name__)
@@ -80,7 +79,7 @@ def load_scenario() -> tuple[Any, Any, Any] | None:
     """(AOI, graph, features) of the current scenario, built once and cached; None after an error."""
     try:
         with st.spinner("Building the sea-cell grid and ice features (first time only)..."):
-            return cache.scenario(
+            loaded = cache.scenario(
                 state.get(state.PRESET),
                 state.get(state.AOI_PATH),
                 int(state.get(state.RES)),
@@ -90,6 +89,12 @@ def load_scenario() -> tuple[Any, Any, Any] | None:
     except ArcticCoreError as exc:
         show_error(exc, "Loading the scenario")
         return None
+    day = state.get(state.DATE)
+    names = [str(d) for d in loaded[2].dates]
+    if day is not None and day not in names:
+        st.warning(f"Day {day} is not in the ice data ({names[0]} .. {names[-1]}); using {names[0]}.")
+        state.put(state.DATE, None)
+    return loaded
 
 
 def day_index(F: Any) -> int:
@@ -119,42 +124,71 @@ def weights_from_state() -> Weights | None:
         return None
 
 
-def weight_sliders(container: Any = None) -> Weights | None:
-    """Sliders for every weight, grouped (Ice, Geometry, Length window, Calibration) and explained."""
-    box = container or st.sidebar
-    box.subheader("Cost weights")
-    box.button(
-        "Reset to the paper's defaults",
-        on_click=_reset_weights,
-        width="stretch",
-        help="Put every weight back to its default from arctic_core.config.WEIGHT_SPECS.",
-    )
+def _weight_widgets(group: str, specs: list[Any], ncols: int) -> dict[str, Any]:
+    values: dict[str, Any] = {}
+    cols = st.columns(ncols) if ncols > 1 else [st.container()]
+    for i, spec in enumerate(specs):
+        cast = int if isinstance(spec.default, int) else float
+        values[spec.name] = cols[i % ncols].slider(
+            f"{spec.name} ({spec.unit})",
+            min_value=cast(spec.low),
+            max_value=cast(spec.high),
+            step=cast(spec.step),
+            key=state.weight_key(spec.name),
+            help=spec.help,
+        )
+    if group == "Ice":
+        cols[len(specs) % ncols].radio(
+            "Concentration penalty",
+            [d.value for d in ConcDirection],
+            key=state.CONC_DIR,
+            format_func=lambda v: ConcDirection(v).label,
+            help="The paper prints p_conc as penalising *low* concentration; "
+            "the physical reading (default) penalises dense ice.",
+        )
+    return values
+
+
+def weight_sliders(container: Any = None, *, layout: str = "expanders") -> Weights | None:
+    """Sliders for every weight, grouped (Ice, Geometry, Length window, Calibration) and explained.
+
+    ``layout`` "expanders" stacks the groups (a sidebar); "groups" shows one group at a time, picked
+    with a segmented control, its sliders in three columns (under the planner's map: the fragment
+    around the map redraws only the sliders on show, which keeps a weight change cheap for the
+    browser; the other groups' values stay in the session state).
+    """
+    box = container or (st.sidebar if layout == "expanders" else st.container())
     groups: dict[str, list[Any]] = {}
     for spec in WEIGHT_SPECS:
         groups.setdefault(spec.group, []).append(spec)
     values: dict[str, Any] = {}
-    for group, specs in groups.items():
-        with box.expander(group, expanded=group == "Ice"):
-            for spec in specs:
-                cast = int if isinstance(spec.default, int) else float
-                key = state.weight_key(spec.name)
-                values[spec.name] = st.slider(
-                    f"{spec.name} ({spec.unit})",
-                    min_value=cast(spec.low),
-                    max_value=cast(spec.high),
-                    step=cast(spec.step),
-                    key=key,
-                    help=spec.help,
-                )
-            if group == "Ice":
-                st.radio(
-                    "Concentration penalty",
-                    [d.value for d in ConcDirection],
-                    key=state.CONC_DIR,
-                    format_func=lambda v: ConcDirection(v).label,
-                    help="The paper prints p_conc as penalising *low* concentration; "
-                    "the physical reading (default) penalises dense ice.",
-                )
+    with box:
+        reset = functools.partial(
+            st.button,
+            "Reset to the paper's defaults",
+            on_click=_reset_weights,
+            help="Put every weight back to its default from arctic_core.config.WEIGHT_SPECS.",
+        )
+        if layout == "groups":
+            state.keep(state.WEIGHT_KEYS, state.CONC_DIR, state.WEIGHT_GROUP)
+            if state.get(state.WEIGHT_GROUP) not in groups:
+                state.put(state.WEIGHT_GROUP, next(iter(groups)))
+            pick, btn = st.columns([3, 1], vertical_alignment="bottom")
+            group = pick.segmented_control(
+                "Cost weights", list(groups), key=state.WEIGHT_GROUP, required=True,
+                help="One group of weights at a time; every weight keeps its value.",
+            )
+            with btn:
+                reset(width="stretch")
+            values.update(_weight_widgets(group, groups[group], 3))
+            values.update({s.name: st.session_state[state.weight_key(s.name)] for s in WEIGHT_SPECS
+                           if s.name not in values})
+        else:
+            st.subheader("Cost weights")
+            reset(width="stretch")
+            for group, specs in groups.items():
+                with st.expander(group, expanded=group == "Ice"):
+                    values.update(_weight_widgets(group, specs, 1))
     try:
         return Weights.from_mapping({**values, "conc_direction": st.session_state[state.CONC_DIR]})
     except ArcticCoreError as exc:
@@ -220,26 +254,24 @@ def set_endpoint(role: str, point: tuple[float, float], G: Any, aoi: Any, *, sou
     return True
 
 
-def on_map_select(map_key: str, G: Any, aoi: Any) -> None:
-    """Map click callback: first click sets the start, the next the goal; land or a route is a warning."""
-    sel = st.session_state.get(map_key)
-    objects = dict((sel or {}).get("selection", {}).get("objects", {})) if sel else {}
-    if not any(objects.values()):
-        return  # a click that cleared the selection
-    hexes = objects.get(viz.HEX_LAYER_ID) or []
-    if hexes:
-        cell = str(hexes[0].get("h"))
-        if not h3.is_valid_cell(cell) or G.index_of([h3.str_to_int(cell)])[0] < 0:
-            state.put(state.MAP_MESSAGE, ("warning", f"Cell {cell} is not a sea cell of this grid; pick another."))
-            return
-        if set_endpoint(state.get(state.CLICK_TARGET), h3.cell_to_latlng(cell), G, aoi, source="map click"):
-            # a fresh widget key drops the selection: Streamlit dims every unselected hexagon while
-            # one is selected, which would grey out the whole ice map after each click
-            state.put(state.MAP_NONCE, state.get(state.MAP_NONCE) + 1)
-    elif objects.get(viz.LAND_LAYER_ID):
-        state.put(state.MAP_MESSAGE, ("warning", "That is land: click a sea hexagon to set the start or the goal."))
-    else:
-        state.put(state.MAP_MESSAGE, ("warning", "Click a sea hexagon (not a route) to set the start or the goal."))
+def _swap_endpoints(start: tuple[float, float] | None, goal: tuple[float, float] | None) -> None:
+    state.put(state.START, goal)
+    state.put(state.GOAL, start)
+
+
+def _typed_endpoint(role: str, G: Any, aoi: Any) -> None:
+    """Form callback: a typed LAT,LNG (else the picked port) becomes the start or the goal."""
+    text = str(st.session_state.get(state.COORD_INPUT) or "")
+    port = st.session_state.get(state.PORT_PICK)
+    try:
+        point = pipeline.parse_latlng(text, role) if text.strip() else constants.PORTS.get(port)
+    except ArcticCoreError as exc:
+        state.put(state.MAP_MESSAGE, ("error", f"Coordinates: {exc}"))
+        return
+    if point is None:
+        state.put(state.MAP_MESSAGE, ("warning", "Pick a port or type LAT,LNG first."))
+        return
+    set_endpoint(role, point, G, aoi, source=port if not text.strip() else "typed coordinates")
 
 
 def endpoint_controls(G: Any, aoi: Any) -> None:
@@ -249,29 +281,14 @@ def endpoint_controls(G: Any, aoi: Any) -> None:
     st.markdown(f":green[●] **Start** {fmt(start)}  \n:red[●] **Goal** {fmt(goal)}")
     st.caption(f"Next map click sets the **{state.get(state.CLICK_TARGET)}**.")
     c1, c2 = st.columns(2)
-    if c1.button("Swap", width="stretch", help="Exchange start and goal"):
-        state.put(state.START, goal)
-        state.put(state.GOAL, start)
-    if c2.button("Reset", width="stretch", help="Back to the corridor's default start and goal"):
-        _reset_endpoints()
+    c1.button("Swap", width="stretch", help="Exchange start and goal", on_click=_swap_endpoints, args=(start, goal))
+    c2.button("Reset", width="stretch", help="Back to the corridor's default start and goal", on_click=_reset_endpoints)
     with st.form("typed_endpoint", border=False):
-        port = st.selectbox("Named port", ["—", *constants.PORTS], key=state.PORT_PICK)
-        text = st.text_input("or LAT,LNG", key=state.COORD_INPUT, placeholder="e.g. 71.5, 150.2")
+        st.selectbox("Named port", ["—", *constants.PORTS], key=state.PORT_PICK)
+        st.text_input("or LAT,LNG", key=state.COORD_INPUT, placeholder="e.g. 71.5, 150.2")
         b1, b2 = st.columns(2)
-        as_start = b1.form_submit_button("Set start", width="stretch")
-        as_goal = b2.form_submit_button("Set goal", width="stretch")
-    if as_start or as_goal:
-        role = "start" if as_start else "goal"
-        try:
-            point = pipeline.parse_latlng(text, role) if text.strip() else constants.PORTS.get(port)
-        except ArcticCoreError as exc:
-            show_error(exc, "Coordinates")
-            return
-        if point is None:
-            st.warning("Pick a port or type LAT,LNG first.")
-            return
-        set_endpoint(role, point, G, aoi, source=port if not text.strip() else "typed coordinates")
-        st.rerun()
+        b1.form_submit_button("Set start", width="stretch", on_click=_typed_endpoint, args=("start", G, aoi))
+        b2.form_submit_button("Set goal", width="stretch", on_click=_typed_endpoint, args=("goal", G, aoi))
 
 
 def show_map_message() -> None:
@@ -279,115 +296,8 @@ def show_map_message() -> None:
     msg = state.get(state.MAP_MESSAGE)
     if msg:
         level, text = msg
-        (st.warning if level == "warning" else st.success)(text)
+        {"warning": st.warning, "error": st.error}.get(level, st.success)(text)
         state.put(state.MAP_MESSAGE, None)
-
-
-# ----------------------------------------------------------------------------- map
-def map_controls(values: dict[str, Any], missing: frozenset[str]) -> None:
-    """Layer, projection and basemap pickers above the map."""
-    c1, c2, c3 = st.columns([1.3, 1.3, 1])
-    keys = list(viz.MAP_LAYERS)
-    c1.selectbox(
-        "Colour cells by",
-        keys,
-        key=state.LAYER,
-        format_func=lambda k: (
-            viz.MAP_LAYERS[k].label + ("" if viz.layer_available(k, values, missing) else " (not available)")
-        ),
-    )
-    c2.selectbox("Projection", list(constants.VIEWS), key=state.VIEW, format_func=constants.VIEWS.get)
-    c3.toggle(
-        "Web basemap",
-        key=state.BASEMAP,
-        help="Tiles from the internet; off by default (ships are offline). "
-        "Land is always drawn from the shoreline data.",
-    )
-
-
-def route_layers(runs: Sequence[Run], live: Run | None, aoi_name: str, res: int) -> list[dict[str, Any]]:
-    """PathLayer records of the kept runs on this scenario and of the live route."""
-    recs: list[dict[str, Any]] = []
-    for r in runs:
-        if r.summary["aoi"] == aoi_name and r.summary["resolution"] == res:
-            recs += viz.route_paths(r.lat, r.lng, name=r.label, color=r.color, detail=f"{r.summary['km']:.0f} km")
-    if live is not None:
-        recs += viz.route_paths(
-            live.lat,
-            live.lng,
-            name="live exact route",
-            color=viz.LIVE_ROUTE_COLOR,
-            detail=f"{live.summary['km']:.0f} km, objective {live.summary['objective']:.1f}",
-        )
-    return recs
-
-
-def ice_map(G: Any, F: Any, aoi: Any, *, routes: list[dict[str, Any]], selectable: bool, key: str) -> None:
-    """The H3 ice map with land, routes and markers; with ``selectable`` clicks set start/goal."""
-    preset, aoi_path = state.get(state.PRESET), state.get(state.AOI_PATH)
-    res, data_path, var_map = int(state.get(state.RES)), state.get(state.DATA_PATH), state.get(state.VAR_MAP)
-    layer = state.get(state.LAYER)
-
-    def hexes(name: str) -> Any:
-        return cache.hex_layer(preset, aoi_path, cache.mtime(aoi_path), res, data_path, cache.mtime(data_path),
-                               var_map, day_index(F), name)
-
-    try:
-        js, vmin, vmax, _ = hexes(layer)
-    except ArcticCoreError as exc:
-        st.warning(f"{exc}; showing ice thickness instead.")
-        layer = "thickness"
-        js, vmin, vmax, _ = hexes(layer)
-    start, goal = endpoints(aoi)
-    markers = [
-        {"position": [p[1], p[0]], "color": list(c), "name": n}
-        for p, c, n in ((start, viz.START_COLOR, "start"), (goal, viz.GOAL_COLOR, "goal"))
-        if p is not None
-    ]
-    frame = _frame(G, state.get(state.VIEW))
-    deck = viz.ice_deck(
-        js,
-        land=cache.land_layer(pipeline.aoi_bbox(aoi)),
-        frame=frame,
-        routes=routes,
-        markers=markers,
-        basemap=bool(state.get(state.BASEMAP)),
-    )
-    alt = f"Ice map of {aoi.name}: {G.n_nodes} H3 cells coloured by {viz.MAP_LAYERS[layer].label.lower()}"
-    if selectable:
-        st.pydeck_chart(
-            deck,
-            on_select=functools.partial(on_map_select, key, G, aoi),
-            selection_mode="single-object",
-            key=key,
-            height=constants.MAP_HEIGHT_PX,
-            alt=alt,
-        )
-    else:
-        st.pydeck_chart(deck, key=key, height=constants.MAP_HEIGHT_PX, alt=alt)
-    legend(layer, vmin, vmax)
-
-
-def _frame(G: Any, view: str) -> viz.MapFrame:
-    return viz.frame_for(G.lat, G.lng, view=view)
-
-
-def legend(layer: str, vmin: float, vmax: float) -> None:
-    """Colour legend of the hexagons plus the marker and route keys."""
-    spec = viz.MAP_LAYERS[layer]
-    stops = viz.legend_stops(spec, vmin, vmax)
-    grad = ", ".join(c for _, c in stops)
-    ticks = "".join(f"<span>{v:.2f}</span>" for v, _ in stops)
-    st.html(
-        f'<div class="arctic-legend"><b>{html.escape(spec.label)} ({html.escape(spec.unit)})</b>'
-        f'<div style="height:12px;border-radius:3px;background:linear-gradient(to right,{grad});"></div>'
-        f'<div style="display:flex;justify-content:space-between;font-size:11px;">{ticks}</div>'
-        '<div style="font-size:12px;margin-top:4px;">'
-        '<span style="color:#00c853;">●</span> start &nbsp; <span style="color:#d50000;">●</span> goal &nbsp; '
-        '<span style="display:inline-block;width:18px;height:3px;background:#191919;vertical-align:middle;"></span>'
-        ' live exact route &nbsp; <span style="display:inline-block;width:12px;height:10px;background:#d6cdba;'
-        'border:1px solid #786e5f;vertical-align:middle;"></span> land &nbsp; coloured lines: kept runs</div></div>'
-    )
 
 
 # ----------------------------------------------------------------------------- requests and metrics
@@ -405,18 +315,30 @@ def current_request(aoi: Any, weights: Weights) -> pipeline.RouteRequest | None:
             var_map=state.get(state.VAR_MAP),
             date=state.get(state.DATE),
             weights=weights,
+            **voyage.request_fields(),
         )
     except ArcticCoreError as exc:
         show_error(exc, "Request")
         return None
 
 
-def metrics_panel(run: Run, *, title: str) -> None:
-    """The paper's metrics of one run as tiles."""
+def tile_grid(tiles: Sequence[tuple[str, str]], *, columns: int = 2) -> str:
+    """HTML of metric tiles (label over value), ``data-metric`` naming each (one element instead of one per tile)."""
+    cells = "".join(
+        f'<div class="arctic-tile" data-metric="{html.escape(label)}">'
+        f'<div style="font-size:12px;color:#5d6d7e;">{html.escape(label)}</div>'
+        f'<div style="font-size:21px;font-weight:600;color:#1b2631;line-height:1.3;">{html.escape(value)}</div></div>'
+        for label, value in tiles
+    )
+    return (f'<div class="arctic-tiles" style="display:grid;grid-template-columns:repeat({columns},minmax(0,1fr));'
+            f'gap:6px 14px;margin:4px 0 8px 0;">{cells}</div>')
+
+
+def paper_tiles(run: Run) -> list[tuple[str, str]]:
+    """The paper's metrics of a run: (label, value) tiles."""
     s = run.summary
-    st.markdown(f"**{html.escape(title)}** — {s['solver']} · {s['status']}")
     gap = run.gap_pct
-    tiles = [
+    return [
         ("Objective", f"{s['objective']:.2f}"),
         ("Gap to optimum", "n/a" if gap is None else f"{gap:.2f} %"),
         ("Selected nodes", f"{s['selected_nodes']}"),
@@ -425,11 +347,36 @@ def metrics_panel(run: Run, *, title: str) -> None:
         ("CO2", f"{s['co2_kg'] / 1000:.1f} t"),
         ("Solve time", f"{s['solve_seconds'] * 1000:.0f} ms"),
     ]
-    cols = st.columns(2)
-    for i, (label, value) in enumerate(tiles):
-        cols[i % 2].metric(label, value)
-    for note in s.get("notes", []):
-        st.caption(f"Note: {note}")
+
+
+def metrics_panel(run: Run, *, title: str, caption: str = "") -> None:
+    """The paper's metrics of one run, then its voyage (ETA, hours, fuel, CO2 from fuel, worst RIO), as one element.
+
+    One ``st.html`` rather than a dozen ``st.metric``: the panel is redrawn on every weight change,
+    and every element costs the browser a React render.
+    """
+    s = run.summary
+    kind = s.get("objective_kind", "paper")
+    parts = [
+        f"<div><b>{html.escape(title)}</b> — {html.escape(str(s['solver']))} · {html.escape(str(s['status']))}"
+        f" · objective: {html.escape(str(kind))}</div>",
+        tile_grid(paper_tiles(run)),
+        '<div style="font-size:12px;color:#5d6d7e;">Voyage: computing the legs, ETA and fuel…</div>'
+        if run.voyage_pending else voyage.voyage_html(run),
+    ]
+    notes = [html.escape(str(n)) for n in s.get("notes", [])]
+    if caption:
+        notes.append(html.escape(caption))
+    parts += [f'<div style="font-size:12px;color:#5d6d7e;margin-top:2px;">{n}</div>' for n in notes]
+    st.html(f'<div class="arctic-metrics" data-run="{html.escape(run.label)}">{"".join(parts)}</div>')
+
+
+def fragment_rerun() -> bool:
+    """Whether this script run reruns fragments only (``st.rerun(scope="fragment")`` is allowed then)."""
+    from streamlit.runtime.scriptrunner import get_script_run_ctx
+
+    ctx = get_script_run_ctx()
+    return bool(ctx is not None and getattr(ctx, "fragment_ids_this_run", None))
 
 
 def next_color(n: int) -> tuple[int, int, int]:
@@ -437,15 +384,33 @@ def next_color(n: int) -> tuple[int, int, int]:
     return viz.ROUTE_COLORS[n % len(viz.ROUTE_COLORS)]
 
 
-def live_route(req: pipeline.RouteRequest) -> Run | None:
-    """The certified exact route of the current settings, re-solved only when the request changed."""
+def live_route(req: pipeline.RouteRequest, *, progressive: bool = False) -> Run | None:
+    """The certified exact route of the current settings, re-solved only when the request changed.
+
+    With ``progressive`` a new route comes back without its voyage (``run.voyage_pending``): the
+    page draws it and reruns, and the next call adds the legs, ETA and fuel.
+    """
     cur = state.get(state.LIVE)
     if cur is not None and cur.request == req:
+        if cur.voyage_pending:
+            try:
+                cur = runs.complete(cur)
+            except ArcticCoreError as exc:
+                state.put(state.LIVE, None)
+                show_error(exc, "Voyage")
+                return None
+            state.put(state.LIVE, cur)
         return cur
+    failed = state.get(state.LAST_ERROR)
+    if failed is not None and failed[0] == req:  # the same request failed before: say so again, do not re-solve
+        st.error(f"Exact route: {failed[1]}", icon=":material/error:")
+        return None
     try:
-        run = runs.execute(req, "exact", 60.0, run_id=0, color=viz.LIVE_ROUTE_COLOR, label="live exact")
+        run = runs.execute(req, "exact", 60.0, run_id=0, color=viz.LIVE_ROUTE_COLOR, label="live exact",
+                           voyage=not progressive)
     except ArcticCoreError as exc:
         state.put(state.LIVE, None)
+        state.put(state.LAST_ERROR, (req, str(exc)))
         show_error(exc, "Exact route")
         return None
     log.info("live exact route re-solved in %.0f ms", run.wall_s * 1000)
@@ -463,7 +428,7 @@ def keep_run(req: pipeline.RouteRequest, solver: str, limit_s: float, live: Run 
     n = state.get(state.RUN_COUNTER) + 1
     color, label = next_color(n - 1), f"#{n} {solver}"
     if solver == "exact" and live is not None and live.request == req:
-        run = dataclasses.replace(live, run_id=n, color=color, label=label)
+        run = dataclasses.replace(runs.complete(live), run_id=n, color=color, label=label)
     else:
         with st.status(f"Solving with {solver} (limit {limit_s:g} s)...", expanded=False) as status:
             try:

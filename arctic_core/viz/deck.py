@@ -1,0 +1,355 @@
+"""deck.gl map specs for the dashboard: the camera, the heavy base layers and the light overlay as pydeck JSON.
+
+The map is built in two parts so a client can keep the heavy part: :func:`base_layers_json`
+(ocean, land, the H3 ice cells, graticule: a megabyte at res 5, changes only with the scenario,
+day, colouring or ice class) and :func:`overlay_layers_json` (routes, legs, waypoints and
+start/goal markers: a few kB, changes with every weight). :func:`ice_deck` joins both into one
+``pydeck.Deck`` for clients that take a whole deck. pydeck is imported lazily; no Streamlit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from arctic_core import geo
+from arctic_core.viz.layers import (
+    GRATICULE_LAYER_ID,
+    HEX_LAYER_ID,
+    LAND_FILL,
+    LAND_LAYER_ID,
+    LEG_LAYER_ID,
+    MARKER_LAYER_ID,
+    OCEAN_FILL,
+    OCEAN_LAYER_ID,
+    ROUTE_LAYER_ID,
+    TOOLTIP_HTML,
+    WAYPOINT_LAYER_ID,
+    graticule_paths,
+)
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class MapFrame:
+    """Initial camera of the map: centre, zoom, projection."""
+
+    lat: float
+    lng: float
+    zoom: float
+    view: str  # "globe" or "flat"
+
+
+def frame_for(
+    lat: npt.ArrayLike, lng: npt.ArrayLike, *, view: str = "globe", width_px: int = 900, height_px: int = 560
+) -> MapFrame:
+    """A camera that shows the points ``lat``/``lng`` (centre on the circular mean longitude)."""
+    la = np.asarray(lat, dtype=np.float64)
+    lo = np.radians(np.asarray(lng, dtype=np.float64))
+    if not la.size:
+        return MapFrame(75.0, 100.0, 1.5, view)
+    c_lng = math.degrees(math.atan2(float(np.sin(lo).mean()), float(np.cos(lo).mean())))
+    un = geo.wrap_lng(np.degrees(lo) - c_lng)  # offsets in [-180, 180)
+    c_lat = float((la.min() + la.max()) / 2)
+    # Both deck.gl views scale like Web Mercator at the centre latitude (the globe view adjusts
+    # its zoom by latitude): a degree of longitude spans the same pixels at any latitude, a
+    # degree of latitude 1/cos(lat) more.
+    span_lng = float(np.ptp(un))
+    span_lat = float(np.ptp(la)) / max(math.cos(math.radians(min(85.0, abs(c_lat)))), 0.05)
+    span_deg = max(span_lng, span_lat * width_px / max(height_px, 1), 1.0) * 1.1
+    zoom = math.log2(360.0 / span_deg * width_px / 512.0)
+    return MapFrame(c_lat, float(c_lng), float(np.clip(zoom, 0.5, 8.0)), view)
+
+
+def records_json(records: Any) -> str:
+    """Compact JSON of layer data, to be spliced into a deck by :func:`ice_deck` (serialise once, cache)."""
+    return json.dumps(records, separators=(",", ":"))
+
+
+def digest(text: str) -> str:
+    """Short content hash of a JSON text (what a client caches the base layers under)."""
+    return hashlib.blake2b(text.encode(), digest_size=10).hexdigest()
+
+
+def _prebuilt_token(layer_id: str) -> str:
+    return f"@@prebuilt:{layer_id}@@"
+
+
+def _splice(text: str, prebuilt: Mapping[str, str]) -> str:
+    for layer_id, blob in prebuilt.items():
+        text = text.replace(json.dumps(_prebuilt_token(layer_id)), blob, 1)
+    return text
+
+
+def _base_layers(
+    hex_data: list[dict[str, Any]] | str,
+    land: Mapping[str, Any] | None,
+    *,
+    globe: bool,
+    basemap: bool,
+    graticule: bool,
+    highlight: Sequence[int],
+) -> tuple[list[Any], dict[str, str]]:
+    import pydeck as pdk
+
+    layers = []
+    if not basemap:
+        layers.append(
+            pdk.Layer(
+                "SolidPolygonLayer",
+                id=OCEAN_LAYER_ID,
+                data=[{"polygon": [[-180, 40], [0, 40], [180, 40], [180, 89.9], [0, 89.9], [-180, 89.9]]}],
+                get_polygon="polygon",
+                get_fill_color=[*OCEAN_FILL, 255],
+                pickable=False,
+            )
+        )
+    if land is not None and not basemap:
+        # No coastline stroke: in software WebGL (SwiftShader, no GPU) the outline paths make every
+        # redraw so slow that deck.gl no longer sees a click as a click. Features as an array:
+        # Streamlit's selection code only maps array data to objects.
+        layers.append(
+            pdk.Layer(
+                "GeoJsonLayer",
+                id=LAND_LAYER_ID,
+                data=list(land.get("features", [])),
+                filled=True,
+                stroked=False,
+                get_fill_color=[*LAND_FILL, 255],
+                pickable=True,
+            )
+        )
+    prebuilt = {HEX_LAYER_ID: hex_data} if isinstance(hex_data, str) else {}
+    layers.append(
+        pdk.Layer(
+            "H3HexagonLayer",
+            id=HEX_LAYER_ID,
+            data=_prebuilt_token(HEX_LAYER_ID) if prebuilt else hex_data,
+            get_hexagon="h",
+            get_fill_color="c",
+            extruded=False,
+            stroked=False,
+            filled=True,
+            pickable=True,
+            auto_highlight=True,
+            high_precision=True if globe else "auto",
+            highlight_color=list(highlight),
+        )
+    )
+    if graticule:
+        layers.append(
+            pdk.Layer(
+                "PathLayer",
+                id=GRATICULE_LAYER_ID,
+                data=graticule_paths(),
+                get_path="path",
+                get_color=[90, 110, 130, 90],
+                width_min_pixels=1,
+                pickable=False,
+            )
+        )
+    return layers, prebuilt
+
+
+def _overlay_layers(
+    routes: Sequence[dict[str, Any]],
+    legs: Sequence[dict[str, Any]],
+    waypoints: Sequence[dict[str, Any]],
+    markers: Sequence[dict[str, Any]],
+) -> list[Any]:
+    import pydeck as pdk
+
+    layers = []
+    if routes:  # the hex route (cell centres); clicks go through it to the hexagon under it
+        layers.append(
+            pdk.Layer(
+                "PathLayer",
+                id=ROUTE_LAYER_ID,
+                data=list(routes),
+                get_path="path",
+                get_color="color",
+                width_min_pixels=3,
+                width_max_pixels=6,
+                cap_rounded=True,
+                joint_rounded=True,
+                opacity=0.55,
+                pickable=False,
+            )
+        )
+    if legs:  # the legs sailed (great circles between waypoints), drawn over the hex route
+        layers.append(
+            pdk.Layer(
+                "PathLayer",
+                id=LEG_LAYER_ID,
+                data=list(legs),
+                get_path="path",
+                get_color="color",
+                width_min_pixels=2,
+                width_max_pixels=3,
+                pickable=False,
+            )
+        )
+    if waypoints:
+        layers.append(
+            pdk.Layer(
+                "ScatterplotLayer",
+                id=WAYPOINT_LAYER_ID,
+                data=list(waypoints),
+                get_position="position",
+                get_fill_color=[255, 255, 255],
+                get_line_color="color",
+                line_width_min_pixels=2,
+                stroked=True,
+                radius_min_pixels=4,
+                radius_max_pixels=7,
+                get_radius=6000,
+                pickable=True,
+            )
+        )
+    if markers:
+        layers.append(
+            pdk.Layer(
+                "ScatterplotLayer",
+                id=MARKER_LAYER_ID,
+                data=list(markers),
+                get_position="position",
+                get_fill_color="color",
+                get_line_color=[255, 255, 255],
+                line_width_min_pixels=2,
+                stroked=True,
+                radius_min_pixels=7,
+                radius_max_pixels=12,
+                get_radius=10000,
+                pickable=False,
+            )
+        )
+    return layers
+
+
+def _view_parts(frame: MapFrame) -> tuple[Any, Any]:
+    import pydeck as pdk
+
+    if frame.view == "globe":
+        view = pdk.View(type="_GlobeView", controller=True, resolution=5)
+    else:
+        view = pdk.View(type="MapView", controller=True, repeat=True)
+    vs = pdk.ViewState(latitude=frame.lat, longitude=frame.lng, zoom=frame.zoom, pitch=0, bearing=0)
+    return view, vs
+
+
+def _serialize(obj: Any) -> str:
+    from pydeck.bindings.json_tools import serialize
+
+    return serialize(obj, compact=True)
+
+
+#: Hover highlight of a hexagon; the POLARIS layer uses a dark one (its special cells are yellow).
+HIGHLIGHT = (255, 220, 0, 200)
+HIGHLIGHT_POLARIS = (20, 20, 20, 110)
+
+
+def base_layers_json(
+    hex_json: str,
+    *,
+    land: Mapping[str, Any] | None,
+    view: str,
+    basemap: bool = False,
+    graticule: bool = True,
+    highlight: Sequence[int] = HIGHLIGHT,
+) -> str:
+    """JSON array (pydeck layer format) of the heavy layers: ocean, land, the ice cells (``hex_json``), graticule."""
+    layers, prebuilt = _base_layers(
+        hex_json, land, globe=view == "globe", basemap=basemap, graticule=graticule, highlight=highlight
+    )
+    return _splice(_serialize(layers), prebuilt)
+
+
+def overlay_layers_json(
+    *,
+    routes: Sequence[dict[str, Any]] = (),
+    legs: Sequence[dict[str, Any]] = (),
+    waypoints: Sequence[dict[str, Any]] = (),
+    markers: Sequence[dict[str, Any]] = (),
+) -> str:
+    """JSON array (pydeck layer format) of the light layers drawn over the base: routes, legs, waypoints, markers."""
+    return _serialize(_overlay_layers(routes, legs, waypoints, markers))
+
+
+def view_spec(frame: MapFrame, *, basemap: bool = False) -> dict[str, Any]:
+    """Views, initial camera and map provider of the map (the deck JSON without layers)."""
+    view, vs = _view_parts(frame)
+    spec = json.loads(_serialize({"views": [view], "initialViewState": vs}))
+    spec["mapProvider"] = "carto" if basemap else None
+    spec["mapStyle"] = "light" if basemap else None
+    return spec
+
+
+def _fast_deck_class() -> type:
+    import pydeck as pdk
+    from pydeck.bindings.json_tools import serialize
+
+    class FastDeck(pdk.Deck):  # type: ignore[misc]
+        """A Deck whose big layer data arrive as ready JSON strings (compact output, no re-serialising)."""
+
+        def to_json(self) -> str:
+            pre = self.__dict__.pop("_prebuilt", {})
+            try:
+                text = serialize(self, compact=True)
+            finally:
+                self.__dict__["_prebuilt"] = pre
+            return _splice(text, pre)
+
+    return FastDeck
+
+
+def ice_deck(
+    hex_data: list[dict[str, Any]] | str,
+    *,
+    land: Mapping[str, Any] | None,
+    frame: MapFrame,
+    routes: Sequence[dict[str, Any]] = (),
+    legs: Sequence[dict[str, Any]] = (),
+    waypoints: Sequence[dict[str, Any]] = (),
+    markers: Sequence[dict[str, Any]] = (),
+    basemap: bool = False,
+    graticule: bool = True,
+    tooltip_html: str = TOOLTIP_HTML,
+    highlight: Sequence[int] = HIGHLIGHT,
+) -> Any:
+    """The whole dashboard map as one ``pydeck.Deck``: base layers, then routes, legs, waypoints and markers.
+
+    Parameters
+    ----------
+    hex_data
+        :func:`~arctic_core.viz.layers.hex_records` output, or its :func:`records_json` string
+        (spliced into the deck JSON as is: the fast path).
+    land
+        Land FeatureCollection (:func:`~arctic_core.viz.layers.land_records`), drawn as its own layer.
+    frame
+        Camera; ``frame.view == "globe"`` uses deck.gl's GlobeView (no Mercator stretch),
+        ``"flat"`` a repeating MapView so cells either side of 180° meet.
+    routes, legs, waypoints, markers
+        :func:`~arctic_core.viz.layers.route_paths`, :func:`~arctic_core.viz.layers.leg_paths`,
+        :func:`~arctic_core.viz.layers.waypoint_records` records and
+        ``{"position": [lng, lat], "color": [r, g, b], "name": ...}`` markers.
+    basemap
+        Draw web tiles under the layers (needs the internet); off by default.
+    """
+    globe = frame.view == "globe"
+    layers, prebuilt = _base_layers(
+        hex_data, land, globe=globe, basemap=basemap, graticule=graticule, highlight=highlight
+    )
+    layers += _overlay_layers(routes, legs, waypoints, markers)
+    view, vs = _view_parts(frame)
+    tooltip = {"html": tooltip_html, "style": {"fontSize": "12px", "backgroundColor": "#1f2a36", "color": "#fff"}}
+    deck_cls = _fast_deck_class()
+    provider = {"map_provider": "carto", "map_style": "light"} if basemap else {"map_provider": None, "map_style": None}
+    deck = deck_cls(layers=layers, views=[view], initial_view_state=vs, tooltip=tooltip, **provider)
+    deck.__dict__["_prebuilt"] = prebuilt
+    return deck

@@ -1,0 +1,149 @@
+"""The dashboard's map element: a small deck.gl component that keeps the heavy ice layer across reruns.
+
+``st.pydeck_chart`` re-sends the whole deck JSON (a megabyte of hexagons at res 5) whenever any
+layer changes, so every weight change would ship and re-tessellate the ice layer. This component
+(``ui/deckmap_frontend``: ~150 lines of JS around deck.gl) splits the map in two:
+
+* the **base** (ocean, land, H3 ice cells, graticule), sent as bytes only when the browser frame
+  does not hold it yet — the frame reports the base keys it holds in its value (``have``);
+* the **overlay** (routes, legs, waypoints, markers), a few kB, sent on every run.
+
+deck.gl itself comes from the ``@deck.gl/jupyter-widget`` bundle that ships inside pydeck (the
+same build pydeck's HTML export uses); it is copied next to the frontend into a temporary folder
+at first use, as Streamlit serves a component from one folder. Without the bundle (or with the
+web basemap on, which needs the tiles st.pydeck_chart brings) the map falls back to st.pydeck_chart.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import logging
+import os
+import shutil
+import tempfile
+import threading
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import streamlit as st
+
+from arctic_core import viz
+
+log = logging.getLogger(__name__)
+
+FRONTEND = Path(__file__).resolve().parent / "deckmap_frontend"
+_HANDLED = "deckmap.handled_click."  # + key: id of the last click handled
+
+
+def bundle_path() -> Path | None:
+    """pydeck's deck.gl bundle, or None when this pydeck has none."""
+    try:
+        import pydeck
+    except ImportError:  # pragma: no cover - pydeck is a dependency
+        return None
+    p = Path(pydeck.__file__).resolve().parent / "nbextension" / "static" / "index.js"
+    return p if p.is_file() else None
+
+
+_LOCK = threading.Lock()
+_DECLARED: list[Callable[..., Any] | None] = []
+
+
+def _component() -> Callable[..., Any] | None:
+    """The declared component (None without a deck.gl bundle); its folder is built once per process."""
+    if not _DECLARED:
+        with _LOCK:  # sessions start in parallel threads: declare once
+            if not _DECLARED:
+                _DECLARED.append(_declare())
+    return _DECLARED[0]
+
+
+def _declare() -> Callable[..., Any] | None:
+    bundle = bundle_path()
+    if bundle is None:
+        log.warning("pydeck has no deck.gl bundle: the map falls back to st.pydeck_chart")
+        return None
+    files = {name: (FRONTEND / name).read_bytes() for name in ("index.html", "main.js")}
+    h = hashlib.sha256()
+    for name, data in sorted(files.items()):
+        h.update(name.encode() + data)
+    stat = bundle.stat()
+    h.update(f"{bundle}:{stat.st_size}:{stat.st_mtime_ns}".encode())
+    folder = Path(tempfile.gettempdir()) / f"arctic-deckmap-{h.hexdigest()[:16]}"
+    if not (folder / "deck.js").is_file():
+        tmp = Path(tempfile.mkdtemp(prefix="arctic-deckmap-", dir=folder.parent))
+        for name, data in files.items():
+            (tmp / name).write_bytes(data)
+        shutil.copyfile(bundle, tmp / "deck.js")
+        try:
+            os.replace(tmp, folder)  # atomic; another process may have won the race
+        except OSError:
+            shutil.rmtree(tmp, ignore_errors=True)
+    import streamlit.components.v1 as components
+
+    return components.declare_component("deckmap", path=str(folder))
+
+
+def available() -> bool:
+    """Whether the component can be served here."""
+    return _component() is not None
+
+
+def _held(key: str) -> set[str]:
+    value = st.session_state.get(key)
+    if isinstance(value, Mapping):
+        return {str(k) for k in value.get("have") or ()}
+    return set()
+
+
+def _on_change(key: str, on_click: Callable[[Mapping[str, Any]], None]) -> None:
+    value = st.session_state.get(key)
+    click = value.get("click") if isinstance(value, Mapping) else None
+    if not isinstance(click, Mapping) or not click.get("id"):
+        return
+    if st.session_state.get(_HANDLED + key) == click["id"]:
+        return  # an acknowledgement of a base, not a new click
+    st.session_state[_HANDLED + key] = click["id"]
+    on_click(click)
+
+
+def deck_map(
+    *,
+    base_json: str,
+    base_key: str,
+    overlay_json: str,
+    view: Mapping[str, Any],
+    tooltip: str,
+    height: int,
+    key: str,
+    on_click: Callable[[Mapping[str, Any]], None] | None = None,
+    revision: str = "",
+) -> bool:
+    """Draw the map; the base layers go out only if the browser lacks ``base_key``. Returns whether they did.
+
+    ``on_click`` gets ``{"layer": layer id, "h": the picked record's ``h`` field}`` once per click.
+    ``revision`` names what the page shows (the frame reports the revision it has drawn).
+    """
+    comp = _component()
+    if comp is None:  # pragma: no cover - needs a pydeck without its bundle
+        msg = "the deck.gl component is not available"
+        raise RuntimeError(msg)
+    send = base_key not in _held(key)
+    comp(
+        base=base_json.encode() if send else None,
+        base_key=base_key,
+        overlay=overlay_json,
+        overlay_key=viz.digest(overlay_json),
+        view=dict(view),
+        view_key=viz.digest(repr(sorted(view.items()))),
+        tooltip=tooltip,
+        height=height,
+        selectable=on_click is not None,
+        revision=revision,
+        key=key,
+        default=None,
+        on_change=functools.partial(_on_change, key, on_click) if on_click is not None else None,
+    )
+    return send

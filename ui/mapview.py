@@ -1,0 +1,230 @@
+"""The ice map on the pages: layer pickers, the base (cached, kept by the browser) and overlay layers, clicks, legend.
+
+The heavy base layers come from ``ui.cache.base_layers`` (built once per scenario, day, colouring,
+ice class and projection) and reach the browser once (``ui.deckmap``); a weight change only sends
+the overlay: routes, legs, waypoints and the start/goal markers.
+"""
+
+from __future__ import annotations
+
+import functools
+import html
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import h3
+import streamlit as st
+
+from arctic_core import pipeline, viz
+from arctic_core.errors import ArcticCoreError
+from ui import cache, constants, deckmap, state, voyage
+from ui.runs import Run
+
+#: Bytes of the base layers sent in this script run (0 when the browser already held them); for tests.
+LAST_BASE_SENT = "map.last_base_sent"
+#: Set when a map click moved an endpoint (the planner then reruns the whole page to show it).
+ENDPOINT_CLICKED = "map.endpoint_clicked"
+
+
+def map_controls(values: Mapping[str, Any], missing: frozenset[str]) -> None:
+    """Layer, projection and basemap pickers above the map."""
+    c1, c2, c3 = st.columns([1.3, 1.3, 1])
+    keys = list(viz.MAP_LAYERS)
+    has_class = voyage.effective_class() is not None
+
+    def label(k: str) -> str:
+        ok = has_class if k == "polaris" else viz.layer_available(k, values, missing)
+        return viz.MAP_LAYERS[k].label + ("" if ok else " (not available)")
+
+    c1.selectbox("Colour cells by", keys, key=state.LAYER, format_func=label)
+    c2.selectbox("Projection", list(constants.VIEWS), key=state.VIEW, format_func=constants.VIEWS.get)
+    c3.toggle(
+        "Web basemap",
+        key=state.BASEMAP,
+        help="Tiles from the internet; off by default (ships are offline). "
+        "Land is always drawn from the shoreline data.",
+    )
+
+
+def _voyage_records(run: Run, color: Sequence[int], name: str) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    wps = run.summary.get("legs") or []
+    if len(wps) < 2:
+        return [], []
+    lat, lng = [w["lat"] for w in wps], [w["lon"] for w in wps]
+    return viz.leg_paths(lat, lng, color=color), viz.waypoint_records(wps, name=name, color=color)
+
+
+def route_overlay(
+    runs: Sequence[Run], live: Run | None, aoi_name: str, res: int, *, legs_of: Sequence[Run] = ()
+) -> dict[str, list[dict[str, Any]]]:
+    """Overlay records: the hex routes of the kept runs on this scenario and of the live route, and the
+    legs with waypoints of the live route and of the runs in ``legs_of``."""
+    out: dict[str, list[dict[str, Any]]] = {"routes": [], "legs": [], "waypoints": []}
+    shown = [r for r in runs if r.summary["aoi"] == aoi_name and r.summary["resolution"] == res]
+    for r in shown:
+        out["routes"] += viz.route_paths(r.lat, r.lng, name=r.label, color=r.color, detail=f"{r.summary['km']:.0f} km")
+    for r in legs_of:
+        if r in shown:
+            legs, wps = _voyage_records(r, r.color, r.label)
+            out["legs"] += legs
+            out["waypoints"] += wps
+    if live is not None:
+        s = live.summary
+        out["routes"] += viz.route_paths(
+            live.lat, live.lng, name="live exact route", color=viz.LIVE_ROUTE_COLOR,
+            detail=f"{s['km']:.0f} km, objective {s['objective']:.1f}",
+        )
+        legs, wps = _voyage_records(live, viz.LIVE_ROUTE_COLOR, "live route")
+        out["legs"] += legs
+        out["waypoints"] += wps
+    return out
+
+
+def _pick(layer_id: str | None, cell: str | None, G: Any, aoi: Any) -> bool:
+    """A map click: a sea hexagon sets the next endpoint; land, a waypoint or a route leave a warning."""
+    from ui import widgets
+
+    if layer_id == viz.HEX_LAYER_ID and cell:
+        if not h3.is_valid_cell(cell) or G.index_of([h3.str_to_int(cell)])[0] < 0:
+            state.put(state.MAP_MESSAGE, ("warning", f"Cell {cell} is not a sea cell of this grid; pick another."))
+            return False
+        return widgets.set_endpoint(state.get(state.CLICK_TARGET), h3.cell_to_latlng(cell), G, aoi, source="map click")
+    if layer_id == viz.LAND_LAYER_ID:
+        state.put(state.MAP_MESSAGE, ("warning", "That is land: click a sea hexagon to set the start or the goal."))
+    elif layer_id == viz.WAYPOINT_LAYER_ID:
+        state.put(state.MAP_MESSAGE, ("warning", "That is a waypoint: click a sea hexagon to set the start or goal."))
+    else:
+        state.put(state.MAP_MESSAGE, ("warning", "Click a sea hexagon (not a route) to set the start or the goal."))
+    return False
+
+
+def on_component_click(G: Any, aoi: Any, click: Mapping[str, Any]) -> None:
+    """``ui.deckmap`` click callback."""
+    if _pick(click.get("layer"), click.get("h"), G, aoi):
+        st.session_state[ENDPOINT_CLICKED] = True
+
+
+def on_pydeck_select(map_key: str, G: Any, aoi: Any) -> None:
+    """st.pydeck_chart selection callback (the basemap fallback)."""
+    sel = st.session_state.get(map_key)
+    objects = dict((sel or {}).get("selection", {}).get("objects", {})) if sel else {}
+    if not any(objects.values()):
+        return  # a click that cleared the selection
+    for layer_id, picked in objects.items():
+        if picked:
+            cell = str(picked[0].get("h")) if layer_id == viz.HEX_LAYER_ID else None
+            if _pick(layer_id, cell, G, aoi):
+                # a fresh widget key drops the selection: Streamlit dims every unselected hexagon while one is
+                # selected, which would grey out the whole ice map after each click
+                state.put(state.MAP_NONCE, state.get(state.MAP_NONCE) + 1)
+            return
+
+
+def _hex_key(F: Any, layer: str, ice_class: str | None) -> tuple[Any, ...]:
+    from ui import widgets
+
+    preset, aoi_path = state.get(state.PRESET), state.get(state.AOI_PATH)
+    data_path = state.get(state.DATA_PATH)
+    return (preset, aoi_path, cache.mtime(aoi_path), int(state.get(state.RES)), data_path, cache.mtime(data_path),
+            state.get(state.VAR_MAP), widgets.day_index(F), layer, ice_class if layer == "polaris" else None)
+
+
+def ice_map(G: Any, F: Any, aoi: Any, *, overlay: Mapping[str, Sequence[dict[str, Any]]], selectable: bool,
+            key: str, revision: str = "") -> None:
+    """The H3 ice map with land, routes, legs and markers; with ``selectable`` clicks set start/goal.
+
+    ``revision`` names the state shown (the planner passes a hash of the request); see ``ui.deckmap``.
+    """
+    from ui import widgets
+
+    layer = state.get(state.LAYER)
+    cls = voyage.effective_class()
+    if layer == "polaris" and cls is None:
+        st.info(f"{viz.MAP_LAYERS['polaris'].note}; showing ice thickness instead.", icon=":material/info:")
+        layer = "thickness"
+    view = state.get(state.VIEW)
+    bbox = pipeline.aoi_bbox(aoi)
+    try:
+        base_json, base_key, vmin, vmax = cache.base_layers(_hex_key(F, layer, cls), bbox, view)
+    except ArcticCoreError as exc:
+        st.warning(f"{exc}; showing ice thickness instead.")
+        layer = "thickness"
+        base_json, base_key, vmin, vmax = cache.base_layers(_hex_key(F, layer, cls), bbox, view)
+    start, goal = widgets.endpoints(aoi)
+    markers = [
+        {"position": [p[1], p[0]], "color": list(c), "name": n}
+        for p, c, n in ((start, viz.START_COLOR, "start"), (goal, viz.GOAL_COLOR, "goal"))
+        if p is not None
+    ]
+    frame = viz.frame_for(G.lat, G.lng, view=view)
+    alt = f"Ice map of {aoi.name}: {G.n_nodes} H3 cells coloured by {viz.MAP_LAYERS[layer].label.lower()}"
+    if state.get(state.BASEMAP) or not deckmap.available():
+        _pydeck_map(G, F, aoi, layer, cls, frame, overlay, markers, selectable=selectable, key=key, alt=alt)
+    else:
+        overlay_json = viz.overlay_layers_json(markers=markers, **overlay)
+        sent = deckmap.deck_map(
+            base_json=base_json,
+            base_key=base_key,
+            overlay_json=overlay_json,
+            view=viz.view_spec(frame),
+            tooltip=viz.tooltip_html(layer),
+            height=constants.MAP_HEIGHT_PX,
+            key=key,
+            on_click=functools.partial(on_component_click, G, aoi) if selectable else None,
+            revision=revision,
+        )
+        st.session_state[LAST_BASE_SENT] = len(base_json) if sent else 0
+    legend(layer, vmin, vmax)
+
+
+def _pydeck_map(G: Any, F: Any, aoi: Any, layer: str, cls: str | None, frame: viz.MapFrame,
+                overlay: Mapping[str, Sequence[dict[str, Any]]], markers: list[dict[str, Any]], *, selectable: bool,
+                key: str, alt: str) -> None:
+    """The whole map as one st.pydeck_chart (web basemap on, or no deck.gl bundle): resent on every change."""
+    js, _, _, _ = cache.hex_layer(*_hex_key(F, layer, cls))
+    deck = viz.ice_deck(
+        js,
+        land=cache.land_layer(pipeline.aoi_bbox(aoi)),
+        frame=frame,
+        markers=markers,
+        basemap=bool(state.get(state.BASEMAP)),
+        tooltip_html=viz.tooltip_html(layer),
+        highlight=viz.HIGHLIGHT_POLARIS if layer == "polaris" else viz.HIGHLIGHT,
+        **overlay,
+    )
+    st.session_state[LAST_BASE_SENT] = len(js)
+    if selectable:
+        pkey = f"{key}_{state.get(state.MAP_NONCE)}"
+        st.pydeck_chart(deck, on_select=functools.partial(on_pydeck_select, pkey, G, aoi),
+                        selection_mode="single-object", key=pkey, height=constants.MAP_HEIGHT_PX, alt=alt)
+    else:
+        st.pydeck_chart(deck, key=key, height=constants.MAP_HEIGHT_PX, alt=alt)
+
+
+def legend(layer: str, vmin: float, vmax: float) -> None:
+    """Colour legend of the hexagons plus the marker, route and leg keys."""
+    spec = viz.MAP_LAYERS[layer]
+    stops = viz.legend_stops(spec, vmin, vmax)
+    grad = ", ".join(c for _, c in stops)
+    ticks = "".join(f"<span>{v:.2f}</span>" if layer != "polaris" else f"<span>{v:+.0f}</span>" for v, _ in stops)
+    unit = "" if spec.unit in spec.label else f" ({html.escape(spec.unit)})"
+    special = ""
+    if layer == "polaris":
+        special = (
+            f'<span style="display:inline-block;width:12px;height:10px;background:{viz.hex_color(viz.SPECIAL_COLOR)};'
+            'border:1px solid #8a7000;vertical-align:middle;"></span> special consideration (closed) &nbsp; '
+            "red: RIO &lt; 0 (elevated risk, slowed) &nbsp; "
+        )
+    st.html(
+        f'<div class="arctic-legend"><b>{html.escape(spec.label)}{unit}</b>'
+        f'<div style="height:12px;border-radius:3px;background:linear-gradient(to right,{grad});"></div>'
+        f'<div style="display:flex;justify-content:space-between;font-size:11px;">{ticks}</div>'
+        '<div style="font-size:12px;margin-top:4px;">' + special + '<span style="color:#00c853;">●</span> start &nbsp; '
+        '<span style="color:#d50000;">●</span> goal &nbsp; '
+        '<span style="display:inline-block;width:18px;height:5px;background:#191919;opacity:0.55;'
+        'vertical-align:middle;"></span> live hex route &nbsp; '
+        '<span style="display:inline-block;width:18px;height:2px;background:#191919;vertical-align:middle;"></span>'
+        ' its legs (○ waypoints: hover for ETA and speed) &nbsp; '
+        '<span style="display:inline-block;width:12px;height:10px;background:#d6cdba;'
+        'border:1px solid #786e5f;vertical-align:middle;"></span> land &nbsp; coloured lines: kept runs</div></div>'
+    )
