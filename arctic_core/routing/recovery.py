@@ -142,3 +142,47 @@ def _finish(P: RoutingProblem, route: IntArray, act: IntArray, method: str, note
     if unused:
         notes.append(f"{unused} active arcs are off the route (detached cycles or branches) and were dropped")
     return Recovery(route, method, repaired, inserted, unused, tuple(notes))
+
+
+def route_rows_feasible(model: RoutingModel, sample: dict[str, float], route: IntArray) -> bool:
+    """``model.is_feasible(sample)`` for a route's sample, checking only the rows it can violate.
+
+    In the builder's rows every other row has all its variables at 0 in a route sample and
+    holds there (flow 0 == 0 off the terminals, degree/link/noturn rows 0 <= rhs), so the
+    rows of the route's nodes and arcs, the terminals and the length window decide. With
+    cycle cuts, ``mtz[u,v]`` (pos[v] - pos[u] - M x >= 1 - M) holds for any in-bounds orders
+    when x = 0, so the route's arcs' rows and the bounds of the nonzero orders decide (0 is in bounds).
+    """
+    P = model.problem
+    if model.cycle_cuts:
+        cqm = model.cqm
+        for n in model.nodes.tolist():
+            lab = f"pos[{n}]"
+            val = float(sample.get(lab, 0.0))
+            if val and not cqm.lower_bound(lab) - 1e-9 <= val <= cqm.upper_bound(lab) + 1e-9:
+                return False
+    v = np.asarray(route, dtype=np.int64)
+    labels = [f"{fam}[{n}]" for n in {*v.tolist(), P.start, P.goal} for fam in ("flow", "in", "out")]
+    labels += [f"link[{a},{b}]" for a, b in zip(v[:-1].tolist(), v[1:].tolist(), strict=True)]
+    arcs = P.arc_index(v[:-1], v[1:])
+    labels += [f"noturn[{a},{b}]" for a, b in zip(arcs[:-1].tolist(), arcs[1:].tolist(), strict=True)]
+    labels += ["len_lo", "len_hi"]
+    if model.cycle_cuts:
+        labels += [f"mtz[{a},{b}]" for a, b in zip(v[:-1].tolist(), v[1:].tolist(), strict=True)]
+    cons = model.cqm.constraints
+    for lab in labels:
+        c = cons.get(lab)
+        if c is None:
+            continue
+        if not c.lhs.is_linear():  # pragma: no cover - the builder's rows are linear
+            return model.is_feasible(sample)
+        lhs = float(c.lhs.offset) + sum(float(b) * float(sample.get(x, 0.0)) for x, b in c.lhs.iter_linear())
+        rhs = float(c.rhs)
+        sense = c.sense.value
+        if (
+            (sense == "==" and abs(lhs - rhs) > 1e-6)
+            or (sense == "<=" and lhs > rhs + 1e-6)
+            or (sense == ">=" and lhs < rhs - 1e-6)
+        ):
+            return False
+    return True

@@ -1,11 +1,19 @@
-"""H3 hierarchy for the offline CQM back end: parent-resolution problems, bands and route projection.
+"""H3 hierarchy for the offline CQM back end: parent-resolution problems, bands, route projection, min-fill.
 
-Classical bookkeeping only: these functions build the coarse problems the samplers solve
-and map a coarse route to the next finer resolution. None of them optimises a cost.
+Classical bookkeeping only: these functions build the coarse problems the samplers solve,
+map a coarse route to the next finer resolution and order a BQM's variables for the
+tree-decomposition sampler. None of them optimises a cost.
 """
 
 from __future__ import annotations
 
+import itertools
+import logging
+import os
+from pathlib import Path
+from typing import Any
+
+import h3
 import h3.api.basic_int as h3i
 import numpy as np
 import numpy.typing as npt
@@ -17,6 +25,8 @@ from arctic_core._types import BoolArray, FloatArray, IntArray
 from arctic_core.errors import NoRouteError
 from arctic_core.routing.corridor import SubProblem, restrict_problem, ring_mask
 from arctic_core.routing.problem import RoutingProblem
+
+log = logging.getLogger(__name__)
 
 
 def resolution(P: RoutingProblem) -> int:
@@ -32,8 +42,9 @@ def hierarchy(P: RoutingProblem, top_nodes: int = 16, max_levels: int = 6) -> li
     """
     levels = [P]
     r = resolution(P) - 1
+    w_turn = estimate_w_turn(P)
     while r >= 0 and len(levels) < max_levels and levels[0].n_nodes > top_nodes:
-        C = coarsen(P, r)
+        C = coarsen(P, r, w_turn)
         if C is None:
             break
         levels.insert(0, C)
@@ -41,12 +52,13 @@ def hierarchy(P: RoutingProblem, top_nodes: int = 16, max_levels: int = 6) -> li
     return levels
 
 
-def coarsen(P: RoutingProblem, res: int) -> RoutingProblem | None:
+def coarsen(P: RoutingProblem, res: int, w_turn: float | None = None) -> RoutingProblem | None:
     """The problem at parent resolution ``res``; None if start and goal share a parent there.
 
     A coarse cell is the set of its sea children (centroid of their centres); a coarse arc
     exists where a fine arc crosses between two parents and costs the two parents' mean
-    fine cost per km times the coarse distance; turn weights use the fine W_turn.
+    fine cost per km times the coarse distance; turn weights use the fine W_turn (``w_turn``,
+    estimated from ``P`` when None).
     """
     parents = np.fromiter((h3i.cell_to_parent(int(c), res) for c in P.cells), dtype=np.uint64, count=P.n_nodes)
     cells, inv = np.unique(parents, return_inverse=True)
@@ -78,7 +90,7 @@ def coarsen(P: RoutingProblem, res: int) -> RoutingProblem | None:
         arc_km=km,
         turn_a=ta,
         turn_b=tb,
-        turn_w=estimate_w_turn(P) * np.clip(1.0 - tcos, 0.0, 2.0),
+        turn_w=(estimate_w_turn(P) if w_turn is None else w_turn) * np.clip(1.0 - tcos, 0.0, 2.0),
         start=s,
         goal=g,
         meta={"coarsened_from": resolution(P), "res": res},
@@ -144,6 +156,64 @@ def band(Q: RoutingProblem, core: BoolArray, rings: int) -> tuple[SubProblem, In
     raise NoRouteError(msg)
 
 
+def line_stitch(Q: RoutingProblem, coarse: RoutingProblem, route: IntArray, inside: BoolArray) -> IntArray | None:
+    """The coarse route carried down as H3 grid lines (cost-blind) between its cells' centre children.
+
+    Waypoints: the start, the sea child nearest each interior coarse cell's centre, the goal;
+    consecutive waypoints are joined by ``h3.grid_path_cells`` where that line is all sea
+    arcs, else by a fewest-hops path through ``inside`` cells; loops are cut. None if a
+    piece cannot be joined.
+    """
+    res = resolution(Q)
+    pos = {int(c): k for k, c in enumerate(Q.cells.tolist())}
+    way = [Q.start]
+    for c in coarse.cells[np.asarray(route)[1:-1]].tolist():
+        kids = [pos[k] for k in h3i.cell_to_children(int(c), res) if int(k) in pos]
+        centre = h3i.cell_to_center_child(int(c), res)
+        if kids:
+            way.append(pos[centre] if centre in pos else kids[0])
+    way.append(Q.goal)
+    out = [Q.start]
+    for a, b in itertools.pairwise(way):
+        if a == b:
+            continue
+        try:
+            line = [pos.get(int(c), -1) for c in h3i.grid_path_cells(int(Q.cells[a]), int(Q.cells[b]))]
+        except h3.H3BaseException:
+            line = [-1]
+        if min(line) < 0 or np.any(Q.arc_index(line[:-1], line[1:]) < 0):
+            piece = fewest_hops_between(Q, a, b, inside)
+            if piece is None:
+                return None
+            line = piece.tolist()
+        out.extend(int(v) for v in line[1:])
+    seen: dict[int, int] = {}
+    cut: list[int] = []
+    for v in out:  # cut loops: back to the first visit of a repeated cell
+        if v in seen:
+            del cut[seen[v] + 1 :]
+            seen = {u: k for k, u in enumerate(cut)}
+            continue
+        seen[v] = len(cut)
+        cut.append(v)
+    return np.asarray(cut, dtype=np.int64)
+
+
+def fewest_hops_between(P: RoutingProblem, a: int, b: int, inside: BoolArray | None) -> IntArray | None:
+    """A cost-blind a->b path with fewest hops through ``inside`` cells (plus a and b); None if none."""
+    keep = np.ones(P.n_nodes, dtype=bool) if inside is None else inside.copy()
+    keep[[a, b]] = True
+    ok = keep[P.arc_u] & keep[P.arc_v]
+    G = csr_matrix((np.ones(int(ok.sum())), (P.arc_u[ok], P.arc_v[ok])), shape=(P.n_nodes, P.n_nodes))
+    order, pred = breadth_first_order(G, a, directed=True, return_predecessors=True)
+    if b not in set(order.tolist()):
+        return None
+    out = [b]
+    while out[-1] != a:
+        out.append(int(pred[out[-1]]))
+    return np.asarray(out[::-1], dtype=np.int64)
+
+
 def fewest_hops(P: RoutingProblem, inside: BoolArray | None) -> IntArray | None:
     """A cost-blind s->g path with fewest hops using only ``inside`` cells (all if None); None if none."""
     ok = np.ones(P.n_arcs, dtype=bool) if inside is None else (inside[P.arc_u] & inside[P.arc_v])
@@ -158,13 +228,16 @@ def fewest_hops(P: RoutingProblem, inside: BoolArray | None) -> IntArray | None:
 
 
 def forward_arcs(
-    S: RoutingProblem, seg_lat: npt.ArrayLike, seg_lng: npt.ArrayLike, min_progress: float
+    S: RoutingProblem, seg_lat: npt.ArrayLike, seg_lng: npt.ArrayLike, min_progress: float, *, acyclic: bool = False
 ) -> RoutingProblem:
     """S without the arcs running backwards along a stretch: cos(arc, local direction) < ``min_progress``.
 
     A window keeps only near-monotone moves along the stretch it replaces: a smaller
     neighbourhood with a much smaller treewidth (measured: 10 instead of 17 for a 3-cell-wide
     strip, 15 instead of 23 for a 5-cell-wide one). Nodes and their order are unchanged.
+    ``acyclic`` keeps only arcs that raise a potential (position along the stretch, ties
+    broken to the left), so no cycle is left: then arc costs may be negative (a priced
+    length window) without a detached cycle ever paying.
     """
     from arctic_core.routing.problem import RoutingProblem as RP
 
@@ -180,6 +253,12 @@ def forward_arcs(
     t = tang[S.arc_u] + tang[S.arc_v]
     t /= np.maximum(np.linalg.norm(t, axis=1, keepdims=True), 1e-15)
     keep = np.einsum("ij,ij->i", d, t) >= min_progress
+    if acyclic:
+        step = float(np.linalg.norm(np.diff(sx, axis=0), axis=1).mean()) or 1.0
+        off = xyz - sx[near]
+        left = np.cross(sx[near], tang)
+        psi = near + np.einsum("ij,ij->i", off, tang) / step + 1e-3 * np.einsum("ij,ij->i", off, left) / step
+        keep &= psi[S.arc_v] > psi[S.arc_u]
     idx = np.flatnonzero(keep)
     remap = np.full(S.n_arcs, -1, dtype=np.int64)
     remap[idx] = np.arange(len(idx))
@@ -201,3 +280,217 @@ def forward_arcs(
         L_max=S.L_max,
         W_len=S.W_len,
     )
+
+
+# ---------------------------------------------------------------------------- min-fill elimination order
+def _min_fill_impl(n: int, ptr: Any, idx: Any, max_width: int, cap: int) -> Any:  # pragma: no cover - numba
+    """(width, order, work = sum of 2^degree at elimination); stops once the width exceeds ``max_width``."""
+    nbr = np.full((n, cap), -1, np.int64)
+    deg = np.zeros(n, np.int64)
+    adj = np.zeros((n, n), np.bool_)
+    for v in range(n):
+        for k in range(ptr[v], ptr[v + 1]):
+            u = idx[k]
+            if u != v and not adj[v, u]:
+                if deg[v] >= cap:
+                    return max_width + 1, np.zeros(0, np.int64), 0.0
+                adj[v, u] = True
+                nbr[v, deg[v]] = u
+                deg[v] += 1
+    alive = np.ones(n, np.bool_)
+    fill = np.zeros(n, np.int64)
+    for v in range(n):
+        f = 0
+        for a in range(deg[v]):
+            for b in range(a + 1, deg[v]):
+                f += not adj[nbr[v, a], nbr[v, b]]
+        fill[v] = f
+    order = np.empty(n, np.int64)
+    mark = np.zeros(n, np.bool_)
+    touched = np.empty(n, np.int64)
+    width, work = 0, 0.0
+    for step in range(n):
+        v = -1
+        for u in range(n):
+            if alive[u] and (v < 0 or fill[u] < fill[v] or (fill[u] == fill[v] and deg[u] < deg[v])):
+                v = u
+        d = deg[v]
+        if d > width:
+            width = d
+            if width > max_width:
+                return width, order[:step], work
+        work += 2.0**d
+        order[step] = v
+        alive[v] = False
+        for a in range(d):
+            x = nbr[v, a]
+            for b in range(a + 1, d):
+                y = nbr[v, b]
+                if not adj[x, y]:
+                    if deg[x] >= cap or deg[y] >= cap:
+                        return max_width + 1, order[:step], work
+                    adj[x, y] = adj[y, x] = True
+                    nbr[x, deg[x]] = y
+                    deg[x] += 1
+                    nbr[y, deg[y]] = x
+                    deg[y] += 1
+        nt = 0
+        for a in range(d):
+            x = nbr[v, a]
+            adj[x, v] = False
+            for k in range(deg[x]):
+                if nbr[x, k] == v:
+                    nbr[x, k] = nbr[x, deg[x] - 1]
+                    deg[x] -= 1
+                    break
+        for a in range(d):
+            x = nbr[v, a]
+            if not mark[x]:
+                mark[x] = True
+                touched[nt] = x
+                nt += 1
+            for k in range(deg[x]):
+                y = nbr[x, k]
+                if alive[y] and not mark[y]:
+                    mark[y] = True
+                    touched[nt] = y
+                    nt += 1
+        for t in range(nt):
+            x = touched[t]
+            mark[x] = False
+            f = 0
+            for a in range(deg[x]):
+                for b in range(a + 1, deg[x]):
+                    f += not adj[nbr[x, a], nbr[x, b]]
+            fill[x] = f
+    return width, order, work
+
+
+_MIN_FILL: Any = None
+
+
+def _kernel() -> Any:
+    """The compiled min-fill (numba, cached on disk); None without numba (dwave-samplers' own min-fill then)."""
+    global _MIN_FILL  # noqa: PLW0603 - compiled once per process
+    if _MIN_FILL is None:
+        _MIN_FILL = False
+        if not os.environ.get("ARCTIC_ROUTE_NO_NUMBA"):
+            try:
+                import numba
+
+                here = Path(__file__).resolve().parent
+                cache = bool(os.environ.get("NUMBA_CACHE_DIR")) or os.access(here / "__pycache__", os.W_OK)
+                _MIN_FILL = numba.njit(cache=cache, nogil=True)(_min_fill_impl)
+            except ImportError:  # pragma: no cover - numba is a dependency
+                log.info("numba not installed: cqm-local uses dwave-samplers' min-fill heuristic")
+    return _MIN_FILL or None
+
+
+def min_fill(bqm: Any, max_width: int) -> tuple[int, list[Any], float]:
+    """(width, elimination order, work) of the min-fill order of a BQM's interaction graph; stops past ``max_width``.
+
+    ``work`` (sum of 2^degree at each elimination) is what a tree-decomposition solve costs, up to a rate.
+    """
+    labels = list(bqm.variables)
+    n = len(labels)
+    if n == 0:
+        return 0, [], 0.0
+    deg = np.fromiter((bqm.degree(v) for v in labels), dtype=np.int64, count=n)
+    if deg.min() > max_width:  # the treewidth is at least the minimum degree: no need to look further
+        return int(deg.min()), [], float("inf")
+    kern = _kernel()
+    if kern is None:
+        from dwave.samplers.tree.utilities import min_fill_heuristic
+
+        tw, order = min_fill_heuristic(bqm)
+        return int(tw), list(order), float(n) * 2.0 ** int(tw)
+    pos = {v: k for k, v in enumerate(labels)}
+    ptr = np.zeros(n + 1, dtype=np.int64)
+    ptr[1:] = np.cumsum(deg)
+    idx = np.fromiter((pos[u] for v in labels for u in bqm.adj[v]), dtype=np.int64, count=int(ptr[-1]))
+    width, order, work = kern(n, ptr, idx, int(max_width), int(max(deg.max(), 1) + 4 * max_width + 8))
+    return int(width), [labels[k] for k in order], float(work) if width <= max_width else float("inf")
+
+
+# ---------------------------------------------------------------------------- window shapes
+#: The six H3 neighbour offsets in local IJ coordinates, in order around a cell.
+_IJ_STEPS = ((1, 0), (1, 1), (0, 1), (-1, 0), (-1, -1), (0, -1))
+
+
+def guide_cells(a: int, b: int, how: int) -> list[int]:
+    """A cost-blind H3 line from cell ``a`` to ``b``: straight (``how`` 0) or along the grid's axes (1, 2).
+
+    ``how`` 1 and 2 are two straight runs along the two grid axes that bracket the offset,
+    meeting at one or the other corner of their parallelogram; [] where H3 has no line.
+    """
+    try:
+        if how == 0:
+            return list(h3i.grid_path_cells(a, b))
+        oi, oj = h3i.cell_to_local_ij(a, a)
+        ti, tj = h3i.cell_to_local_ij(a, b)
+        t = np.array([ti - oi, tj - oj], dtype=float)
+        for k in range(6):
+            u1, u2 = np.array(_IJ_STEPS[k], dtype=float), np.array(_IJ_STEPS[(k + 1) % 6], dtype=float)
+            c = np.linalg.solve(np.column_stack([u1, u2]), t)
+            if np.all(c >= -1e-9):
+                off = np.rint(c[0] * u1 if how == 1 else c[1] * u2).astype(int)
+                corner = h3i.local_ij_to_cell(a, oi + int(off[0]), oj + int(off[1]))
+                return list(h3i.grid_path_cells(a, corner)) + list(h3i.grid_path_cells(corner, b))[1:]
+    except (h3.H3BaseException, np.linalg.LinAlgError):
+        return []
+    return []  # pragma: no cover - one pair of adjacent axes always brackets the offset
+
+
+def window_mask(Q: RoutingProblem, seg: IntArray, kind: tuple[int, ...]) -> npt.NDArray[np.bool_]:
+    """The cells of a window kind around the stretch ``seg``.
+
+    ``kind = (lo, hi, side, arcs)``: a strip (:func:`strip_mask`) for ``side`` in -1, 0, 1; for
+    ``side`` 2, 3, 4 the ``hi``-ring tube of the stretch joined with the ``hi``-ring tube of a
+    cost-blind guide line between its ends (:func:`guide_cells`: straight, or either corner
+    of the axis parallelogram), so one window holds two corridors far apart.
+    """
+    if kind[2] < 2:
+        return strip_mask(Q, seg, kind[0], kind[1], kind[2])
+    mask = ring_mask(Q, seg, kind[1])
+    cells = guide_cells(int(Q.cells[seg[0]]), int(Q.cells[seg[-1]]), kind[2] - 2)
+    hit = cell_nodes(Q, cells)
+    if len(hit):
+        mask |= ring_mask(Q, hit, kind[1])
+    return mask
+
+
+def cell_nodes(Q: RoutingProblem, cells: list[int]) -> IntArray:
+    """Nodes of the H3 cells that are cells of ``Q`` (others, e.g. land, are left out)."""
+    want = np.asarray(cells, dtype=np.uint64)
+    if not len(want):
+        return np.zeros(0, dtype=np.int64)
+    order = np.argsort(Q.cells)
+    pos = np.minimum(np.searchsorted(Q.cells[order], want), Q.n_nodes - 1)
+    return order[pos[Q.cells[order][pos] == want]].astype(np.int64)
+
+
+def strip_mask(Q: RoutingProblem, seg: IntArray, lo: int, hi: int, side: int) -> npt.NDArray[np.bool_]:
+    """Cells at ring distance lo..hi from the stretch ``seg``, on one side of it (``side`` +1/-1) or both (0).
+
+    ``lo >= 1`` leaves the stretch itself out (but for its end cells): such a window holds
+    only a parallel corridor, so its best route is a genuine alternative to the incumbent.
+    """
+    from arctic_core import geo
+
+    dist = np.full(Q.n_nodes, -1, dtype=np.int64)
+    prev = np.zeros(Q.n_nodes, dtype=bool)
+    for r in range(hi + 1):
+        m = ring_mask(Q, seg, r)
+        dist[m & ~prev] = r
+        prev = m
+    keep = (dist >= lo) & (dist <= hi)
+    if side and len(seg) > 1:
+        cand = np.flatnonzero(keep & (dist > 0))
+        xyz = geo.to_xyz(Q.lat, Q.lng)
+        sx = xyz[seg]
+        near = ((xyz[cand][:, None, :] - sx[None]) ** 2).sum(-1).argmin(1)
+        tangent = sx[np.minimum(near + 1, len(seg) - 1)] - sx[np.maximum(near - 1, 0)]
+        lateral = np.einsum("ij,ij->i", np.cross(tangent, sx[near]), xyz[cand] - sx[near])
+        keep[cand[lateral * side <= 0]] = False
+    keep[seg[[0, -1]]] = True
+    return keep

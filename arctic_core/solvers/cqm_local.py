@@ -17,9 +17,10 @@ import numpy as np
 from arctic_core._types import IntArray
 from arctic_core.errors import InfeasibleModelError, InvalidInputError, NoRouteError
 from arctic_core.routing.corridor import restrict_problem, ring_mask
-from arctic_core.routing.metrics import evaluate_route
+from arctic_core.routing.recovery import route_rows_feasible
 from arctic_core.solvers import _hierarchy as hier
-from arctic_core.solvers._windows import DEFAULT_WINDOWS, WindowSearch, strip_mask, window_bqm
+from arctic_core.solvers._hierarchy import strip_mask
+from arctic_core.solvers._windows import DEFAULT_WINDOWS, WindowSearch, problem_cost, window_bqm
 from arctic_core.solvers.base import SampleRun, Solver, SolveResult
 
 if TYPE_CHECKING:
@@ -58,14 +59,15 @@ class CQMLocalSolver(Solver):
         model: RoutingModel | None,
         time_limit_s: float,
         seed: int = 0,
-        band_rings: int = 3,
+        band_rings: int = 5,
         top_nodes: int = 16,
         windows: tuple[tuple[int, int, int, int], ...] = DEFAULT_WINDOWS,
-        max_treewidth: int = 18,
+        max_treewidth: int = 16,
         tabu_ms: int = 250,
         reads: int = 4,
         min_progress: float | None = -0.3,
-        max_widen: int = 2,
+        passes: int = 4,
+        trace: Any = None,
         **opts: Any,
     ) -> SolveResult:
         """Run the decomposition within ``time_limit_s``.
@@ -75,7 +77,8 @@ class CQMLocalSolver(Solver):
         seed
             Seed of the tabu reads.
         band_rings
-            Rings added around the children of the coarser route at each finer level.
+            Rings added around the children of the coarser route for the stitch at each finer
+            level (windows may leave the band: every level is searched as its whole problem).
         top_nodes
             The hierarchy stops going up at the first level with at most this many cells.
         windows
@@ -88,89 +91,124 @@ class CQMLocalSolver(Solver):
             shortened (tabu on such windows was measured to help rarely).
         tabu_ms, reads
             Tabu timeout per read (ms) and reads per tabu call (top level).
-        max_widen
-            When the finest level converges before the deadline, its band is widened by one
-            ring around the route and the search goes on, at most this many times.
         min_progress
             Windows keep only arcs whose direction has at least this cosine with the local
             direction of the stretch (near-monotone moves; None keeps every arc).
+        passes
+            Once the finest level's windows converge, at most this many extra passes with other
+            stretch lengths (0.6, 1.5, 0.8, 1.25 times), so windows and guide lines end elsewhere.
+        trace
+            Optional callable ``trace(depth, level_problem, band_subproblem, route)`` called after
+            each level (benchmarks use it to ask whether a band holds the optimum).
         """
         del opts
         if time_limit_s <= 0:
             msg = f"`time_limit_s` must be > 0, got {time_limit_s!r}"
             raise InvalidInputError(msg)
         t0 = time.perf_counter()
-        deadline = t0 + 0.9 * float(time_limit_s)
+        limit = float(time_limit_s)
+        # kept for after the search: the route's model check (order bounds of every node with cycle cuts)
+        reserve = 0.1 + 0.01 * limit + (4e-5 * model.problem.n_nodes if model is not None else 0.0)
+        deadline = t0 + max(0.5 * limit, limit - reserve)
         eng = WindowSearch(seed, [tuple(map(int, w)) for w in windows], max_treewidth, tabu_ms, reads)
         if min_progress is not None and not -1.0 <= float(min_progress) <= 1.0:
             msg = f"`min_progress` must lie in [-1, 1] or be None, got {min_progress!r}"
             raise InvalidInputError(msg)
         eng.min_progress = None if min_progress is None else float(min_progress)
+        eng.max_passes = max(0, int(passes))
         levels = hier.hierarchy(problem, top_nodes)
         log: list[str] = []
         route: IntArray | None = None
+        mine: Any = None
+        fine_accepted = 0
         for depth, Q in enumerate(levels):
             now = time.perf_counter()
             # a coarser level runs until no window helps (cheap, and it sets the band of the next),
             # capped at a share of what is left; the finest level gets the rest
-            share = 1.0 if depth == len(levels) - 1 else self_share(depth, len(levels))
+            last = depth == len(levels) - 1
+            share = 1.0 if last else self_share(depth, len(levels))
             level_deadline = now + share * max(0.0, deadline - now)
             n0, a0 = eng.windows, eng.accepted
             if route is None:
                 sub = restrict_problem(Q, np.ones(Q.n_nodes, dtype=bool))
-                init = eng.solve_whole(sub.problem)
+                init = eng.solve_whole(Q, level_deadline)
+                own = np.ones(len(init) - 1, dtype=bool)
                 how = "whole BQM"
             else:
-                core = hier.children_mask(Q, levels[depth - 1], route)
+                C = levels[depth - 1]
+                core = hier.children_mask(Q, C, route)
                 sub, init = hier.band(Q, core, band_rings)
+                init = sub.to_parent(init)
+                line = hier.line_stitch(Q, C, route, ring_mask(Q, np.flatnonzero(core), 1))
+                if line is not None and problem_cost(Q, line) < problem_cost(Q, init):
+                    init = line
+                own = np.zeros(len(init) - 1, dtype=bool)  # the stitch: no sampler chose these arcs
                 how = "projected"
-            local = eng.improve(sub.problem, init, level_deadline)
-            route = sub.to_parent(local)
-            c_init = evaluate_route(sub.problem, init).objective
-            c_end = evaluate_route(sub.problem, local).objective
-            widen = 0
-            # the finest level converged early: widen its band around the route and go on
-            while depth == len(levels) - 1 and widen < max_widen and time.perf_counter() < deadline - 1.0:
-                widen += 1
-                grow = core.copy() if depth else np.zeros(Q.n_nodes, dtype=bool)
-                grow[route] = True
-                sub = restrict_problem(Q, ring_mask(Q, np.flatnonzero(grow), band_rings + widen))
-                local = eng.improve(sub.problem, np.searchsorted(sub.node_map, route), deadline)
-                route = sub.to_parent(local)
-                c_end = evaluate_route(sub.problem, local).objective
-                how += f", band +{widen}"
+            c_init = problem_cost(Q, init)
+            route, own = eng.improve(Q, init, level_deadline, own, extra=last)
+            mine = own
+            c_end = problem_cost(Q, route)
+            if last:
+                fine_accepted = eng.accepted - a0
             log.append(
-                f"res {hier.resolution(Q)}: {sub.problem.n_nodes} cells, {how} {c_init:.6g} -> {c_end:.6g} "
-                f"({eng.windows - n0} windows, {eng.accepted - a0} improved)"
+                f"res {hier.resolution(Q)}: {Q.n_nodes} cells, {how} {c_init:.6g} -> {c_end:.6g} "
+                f"({eng.windows - n0} windows, {eng.accepted - a0} improved, {time.perf_counter() - now:.2f} s)"
             )
-        if route is None:  # pragma: no cover - levels is never empty
+            if trace is not None:
+                trace(depth, Q, sub, route)
+        if route is None or mine is None:  # pragma: no cover - levels is never empty
             raise NoRouteError("no level was solved")
-        reported = evaluate_route(problem, route).objective
+        search_s = time.perf_counter() - t0
+        share = float(np.mean(mine)) if len(mine) else 0.0
         notes = [
             "heuristic (no optimality proof): H3 coarse-to-fine + window subproblems, "
             f"{eng.windows} windows ({eng.by_method.get('tree', 0)} tree-decomposition, "
             f"{eng.by_method.get('tabu', 0)} tabu), {eng.accepted} improved the incumbent",
+            f"{100 * share:.1f} % of the route's {len(mine)} arcs come from accepted sampler solutions, "
+            f"{int(len(mine) - mine.sum())} are the cost-blind stitch (grid lines, fewest hops) of the coarser route",
             "; ".join(log),
         ]
+        if eng.accepted == 0:
+            notes.append("no window improved the route: it is the top level's sampler route carried down by the stitch")
+        elif fine_accepted == 0 and len(levels) > 1:
+            notes.append(
+                f"no window improved the finest level (res {hier.resolution(problem)}): the route is the coarser "
+                "route carried down by the stitch"
+            )
+        if eng.priced:
+            notes.append(
+                f"length window [{problem.L_min}, {problem.L_max or 'inf'}] priced per arc in {eng.priced} windows "
+                "(the Phi_len secant at the route's length); every candidate scored with the full Phi_len"
+            )
+        if eng.skipped_time:
+            notes.append(f"{eng.skipped_time} window(s) not started: their predicted solve would pass the deadline")
         raw: dict[str, Any] = {
             "levels": log,
             "windows": eng.windows,
             "accepted": eng.accepted,
+            "accepted_finest": fine_accepted,
             "windows_by_method": dict(eng.by_method),
             "feasible_samples": eng.feasible,
             "skipped_windows": eng.skipped,
+            "skipped_for_time": eng.skipped_time,
+            "priced_windows": eng.priced,
+            "sampler_arc_share": share,
+            "stitch_arcs": int(len(mine) - mine.sum()),
             "top_level": eng.top,
+            "extra_passes": eng.passes,
             "windows_by_kind": {
                 str(k): {"windows": v[0], "improved": v[1], "seconds": round(v[2], 3)} for k, v in eng.stats.items()
             },
+            "search_seconds": round(search_s, 3),
             "seed": seed,
         }
+        reported = problem_cost(problem, route)
         if model is not None and model.contains_route(route):
             sample = model.route_sample(route)
             if not route_rows_feasible(model, sample, route):
                 msg = "cqm-local: the route's sample violates the model (please report this)"
                 raise InfeasibleModelError(msg)
-            reported = model.energy(sample)
+            reported = sparse_energy(model.cqm.objective, sample)
             raw["model_feasible"] = True
         secs = time.perf_counter() - t0
         return SolveResult(
@@ -185,45 +223,26 @@ class CQMLocalSolver(Solver):
         )
 
 
+def sparse_energy(qm: Any, sample: dict[Any, float]) -> float:
+    """``qm.energy(sample)`` touching only the sample's nonzero variables (a route's sample is mostly zeros)."""
+    names = set(qm.variables)
+    nz = {v: float(x) for v, x in sample.items() if x and v in names}
+    e = float(qm.offset)
+    seen: set[Any] = set()
+    for v, x in nz.items():
+        e += float(qm.get_linear(v)) * x
+        for u, b in qm.iter_neighborhood(v):
+            if u == v:
+                e += float(b) * x * x
+            elif u in seen:
+                e += float(b) * x * nz.get(u, 0.0)
+        seen.add(v)
+    return e
+
+
 def self_share(depth: int, n_levels: int) -> float:
     """Cap on the share of the remaining budget a coarser level may use (the next-to-finest gets most)."""
-    return 0.35 if depth == n_levels - 2 else 0.2
-
-
-def route_rows_feasible(model: RoutingModel, sample: dict[str, float], route: IntArray) -> bool:
-    """``model.is_feasible(sample)`` for a route's sample, checking only the rows it can violate.
-
-    In the builder's rows every other row has all its variables at 0 in a route sample and
-    holds there (flow 0 == 0 off the terminals, degree/link/noturn rows 0 <= rhs), so the
-    rows of the route's nodes and arcs, the terminals and the length window decide. With
-    cycle cuts (order variables on every node) the full check runs.
-    """
-    if model.cycle_cuts:
-        return model.is_feasible(sample)
-    P = model.problem
-    v = np.asarray(route, dtype=np.int64)
-    labels = [f"{fam}[{n}]" for n in {*v.tolist(), P.start, P.goal} for fam in ("flow", "in", "out")]
-    labels += [f"link[{a},{b}]" for a, b in zip(v[:-1].tolist(), v[1:].tolist(), strict=True)]
-    arcs = P.arc_index(v[:-1], v[1:])
-    labels += [f"noturn[{a},{b}]" for a, b in zip(arcs[:-1].tolist(), arcs[1:].tolist(), strict=True)]
-    labels += ["len_lo", "len_hi"]
-    cons = model.cqm.constraints
-    for lab in labels:
-        c = cons.get(lab)
-        if c is None:
-            continue
-        if not c.lhs.is_linear():  # pragma: no cover - the builder's rows are linear
-            return model.is_feasible(sample)
-        lhs = float(c.lhs.offset) + sum(float(b) * float(sample.get(x, 0.0)) for x, b in c.lhs.iter_linear())
-        rhs = float(c.rhs)
-        sense = c.sense.value
-        if (
-            (sense == "==" and abs(lhs - rhs) > 1e-6)
-            or (sense == "<=" and lhs > rhs + 1e-6)
-            or (sense == ">=" and lhs < rhs - 1e-6)
-        ):
-            return False
-    return True
+    return 0.25 if depth == n_levels - 2 else 0.12
 
 
 # ---------------------------------------------------------------------------- any slack CQM (sample_cqm)
