@@ -1,4 +1,4 @@
-"""Exact solver: certified optimum, length window, unreachable goal, lower-bound reporting."""
+"""Exact solver: certified optimum, length windows resolved over simple paths, budgets, unreachable goals."""
 
 from __future__ import annotations
 
@@ -57,16 +57,68 @@ def test_equals_brute_force(seed: int) -> None:
     assert r.objective_reported == pytest.approx(m.objective, rel=1e-12)
 
 
-def test_window_exact_against_brute_force() -> None:
-    P0 = make_problem(k=2, seed=3)
-    hops = len(solve_exact(P0).nodes) - 1
-    for w in (Weights(L_min=hops + 2, W_len=50.0), Weights(L_max=max(1, hops - 1), W_len=5.0)):
-        P = make_problem(k=2, seed=3, weights=w)
-        r = solve_exact(P)
-        best, _ = brute_force(P)
-        assert evaluate_route(P, r.nodes).objective == pytest.approx(best, rel=1e-9) or not r.optimal
-        assert r.bound <= best + 1e-9
-        assert r.notes and "length window" in r.notes[0]
+def _window(seed: int, kind: str, extra: int, W_len: float, W_turn: float = 5.0) -> RoutingProblem:
+    hops = len(solve_exact(make_problem(k=2, seed=seed)).nodes) - 1
+    w = (Weights(L_min=hops + extra, W_len=W_len, W_turn=W_turn) if kind == "min"
+         else Weights(L_max=max(1, hops - extra), W_len=W_len, W_turn=W_turn))
+    return make_problem(k=2, seed=seed, weights=w)
+
+
+@pytest.mark.parametrize(("seed", "kind", "extra", "W_len"), [
+    (3, "min", 2, 50.0), (3, "max", 1, 5.0), (0, "min", 4, 50.0), (0, "min", 8, 50.0), (1, "min", 8, 2.0),
+    (2, "min", 6, 50.0), (4, "min", 8, 10.0), (5, "min", 6, 50.0), (2, "max", 2, 3.0),
+])
+def test_window_certified_optimum_equals_brute_force(seed: int, kind: str, extra: int, W_len: float) -> None:
+    """With an active window the route is the certified optimum over simple paths (brute force), never a bound."""
+    P = _window(seed, kind, extra, W_len)
+    r = solve_exact(P)
+    best, _ = brute_force(P)
+    m = evaluate_route(P, r.nodes)
+    assert r.optimal and r.status == "optimal" and m.simple
+    assert m.objective == pytest.approx(best, rel=1e-9)
+    assert r.bound == pytest.approx(best, rel=1e-9) and r.gap == 0.0
+    assert r.notes and "length window" in r.notes[0]
+
+
+def test_window_resolves_a_looping_walk_bound() -> None:
+    """The hop-indexed walk bound loops here; the elementary search still certifies the brute-force optimum."""
+    P = _window(0, "min", 6, 50.0, W_turn=0.5)
+    r = solve_exact(P)
+    el = r.raw["elementary"]
+    assert el["relaxations"] >= 1 and el["critical_cells"] >= 1
+    assert "revisits a cell" in r.notes[-1] and "certified" in r.notes[-1]
+    walk_bound = float(r.notes[-1].split("the walk bound ")[1].split()[0])
+    best, path = brute_force(P)
+    assert walk_bound < best * (1 - 1e-6)  # the walk bound alone was not tight
+    assert r.optimal and r.objective_reported == pytest.approx(best, rel=1e-9)
+    assert len(np.unique(r.nodes)) == len(r.nodes) == len(path)
+
+
+def test_budget_exhausted_reports_bound_best_route_and_gap() -> None:
+    """Out of time: status "bound", a simple route, a valid lower bound and the gap between them."""
+    P = _window(0, "min", 8, 50.0, W_turn=0.5)
+    r = solve_exact(P, time_limit_s=1e-9)
+    best, _ = brute_force(P)
+    m = evaluate_route(P, r.nodes)
+    assert r.status == "bound" and not r.optimal and m.simple
+    assert r.bound <= best + 1e-9 <= m.objective + 2e-9
+    assert r.objective_reported == pytest.approx(m.objective, rel=1e-12)
+    assert r.gap == pytest.approx((m.objective - r.bound) / m.objective, rel=1e-9) and r.gap > 0
+    assert "time limit" in r.notes[-1]
+
+
+def test_pure_python_kernels_give_the_same_optimum(monkeypatch) -> None:
+    """Without numba the same search code runs in Python and certifies the same optimum."""
+    from arctic_core.solvers import _elementary
+
+    P = _window(2, "min", 6, 50.0)
+    fast = solve_exact(P)
+    monkeypatch.setenv("ARCTIC_ROUTE_NO_NUMBA", "1")
+    monkeypatch.setattr(_elementary, "_KERNELS", {})
+    slow = solve_exact(P)
+    assert slow.raw["elementary"]["compiled"] is False and fast.raw["elementary"]["compiled"] is True
+    assert slow.optimal and fast.optimal
+    assert slow.objective_reported == pytest.approx(fast.objective_reported, rel=1e-12)
 
 
 def test_unreachable_goal_explains_why() -> None:
@@ -91,8 +143,9 @@ def test_cut_loops() -> None:
     assert _cut_loops(np.array([0, 1, 2])).tolist() == [0, 1, 2]
 
 
-def test_revisit_reported_as_lower_bound() -> None:
-    """A walk that loops round cell 1 to dodge a sharp turn is only a lower bound."""
+def test_revisit_to_dodge_a_turn_is_resolved() -> None:
+    """The plain optimal walk loops round cell 1 to dodge a sharp turn (a lower bound only); the elementary
+    search certifies the only simple route, 0-1-4, with its sharp turn."""
     # arcs (sorted): 0->1, 1->2, 1->4, 2->3, 3->1 ; turn 0->1->4 is very expensive
     au, av = np.array([0, 1, 1, 2, 3]), np.array([1, 2, 4, 3, 1])
     ta, tb, tw = np.array([0, 0, 1, 3, 4, 4]), np.array([1, 2, 3, 4, 1, 2]), np.array([0, 100, 0, 0, 0, 0.0])
@@ -100,10 +153,10 @@ def test_revisit_reported_as_lower_bound() -> None:
                        arc_u=au, arc_v=av, arc_cost=np.ones(5), arc_km=np.ones(5), turn_a=ta, turn_b=tb, turn_w=tw,
                        start=0, goal=4)
     r = solve_exact(P)
-    assert not r.optimal and r.status == "lower_bound"
-    assert r.bound == pytest.approx(5.0)  # walk 0,1,2,3,1,4
+    assert r.optimal and r.status == "optimal" and r.gap == 0.0
     assert r.nodes.tolist() == [0, 1, 4] and r.objective_reported == pytest.approx(102.0)
-    assert r.gap == pytest.approx(97 / 102) and "lower bound" in r.notes[-1]
+    assert r.bound == pytest.approx(102.0)
+    assert "the walk bound 5 revisits a cell" in r.notes[-1] and "certified" in r.notes[-1]
 
 
 def test_beats_random_paths() -> None:

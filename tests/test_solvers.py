@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.sparse.csgraph import dijkstra
 
 from arctic_core import solvers as reg
 from arctic_core.config import Weights
@@ -14,19 +15,26 @@ from arctic_core.routing.model import build_cqm
 from arctic_core.solvers.exact import solve_exact
 from factories import make_problem
 
-AVAILABLE = {name for name, _, ok, _ in reg.available_solvers() if ok}
+REASONS = {name: reason for name, _, _, reason in reg.available_solvers()}
 EXACT_BACKENDS = ["exact", "gurobi", "cplex", "scip"]
 
 
-def _need(name):
-    if name not in AVAILABLE:
-        pytest.skip(f"{name} not available here")
+def requires(name: str) -> pytest.MarkDecorator:
+    """Skip (saying why) when the back end cannot run here: SDK not installed, no licence, no token."""
+    return pytest.mark.skipif(bool(REASONS[name]), reason=f"{name} not available here: {REASONS[name]}")
 
 
-@pytest.mark.parametrize("name", [*EXACT_BACKENDS, "cqm-local"])
+requires_gurobi, requires_cplex, requires_scip = requires("gurobi"), requires("cplex"), requires("scip")
+
+
+def backends(*names: str) -> list:
+    """``names`` as parameters, each marked with its ``requires`` skip."""
+    return [pytest.param(n, marks=requires(n)) for n in names]
+
+
+@pytest.mark.parametrize("name", backends(*EXACT_BACKENDS, "cqm-local"))
 @pytest.mark.parametrize("seed", [0, 1])
 def test_contract_small_problem(name, seed):
-    _need(name)
     P = make_problem(2, seed=seed)  # 19 cells: fits every free licence (168 variables)
     ref = solve_exact(P)
     res = reg.solve(P, name, time_limit_s=20)
@@ -43,13 +51,41 @@ def test_contract_small_problem(name, seed):
         assert m.objective == pytest.approx(ref.objective_reported, rel=1e-6)
 
 
-@pytest.mark.parametrize("name", ["scip", "cplex"])
+@pytest.mark.parametrize("name", backends("scip", "cplex", "gurobi"))
 def test_length_window_optimum_matches(name):
-    _need(name)
-    P = make_problem(2, seed=4, weights=Weights(L_min=9, W_len=3.0))
+    P = make_problem(2, seed=4, weights=Weights(L_min=9, W_len=3.0))  # 188 variables: every free licence
     ref = solve_exact(P)
+    assert ref.optimal
     res = reg.solve(P, name, time_limit_s=30)
+    assert res.optimal and res.status == "optimal"
     assert evaluate_route(P, res.nodes).objective == pytest.approx(ref.objective_reported, rel=1e-6)
+
+
+@requires_scip
+@pytest.mark.parametrize("seed", [0, 3])
+def test_scip_turn_flow_and_epigraph_forms_agree(seed):
+    """The turn-flow MILP SCIP gets for routes has the same optimum as the CQM's quadratic (epigraph) form."""
+    P = make_problem(2, seed=seed, weights=Weights(W_turn=20.0))
+    ref = solve_exact(P)
+    tight = reg.solve(P, "scip", time_limit_s=30)
+    plain = reg.solve(P, "scip", time_limit_s=30, turn_flow=False, warm_start=False)
+    assert tight.optimal and plain.optimal
+    assert tight.raw["turn_flow"] and not plain.raw["turn_flow"]
+    for r in (tight, plain):
+        assert r.objective_reported == pytest.approx(ref.objective_reported, rel=1e-6)
+    assert any("warm start" in n for n in tight.notes)
+
+
+@requires_scip
+def test_scip_warm_start_is_the_fewest_hops_route():
+    from arctic_core.solvers.scip import fewest_hops_sample
+
+    P = make_problem(4, seed=1)
+    M = build_cqm(P)
+    sample = fewest_hops_sample(P, M)
+    assert sample is not None and M.is_feasible(sample)
+    hops = round(float(M.x_values(sample).sum()))
+    assert hops == int(dijkstra(P.forward_csr, indices=P.start, unweighted=True)[P.goal])
 
 
 def test_unknown_solver_lists_installed():
@@ -79,16 +115,15 @@ def test_missing_leap_token_is_clear(monkeypatch, tmp_path):
 
 
 @pytest.mark.cloud
+@requires("dwave-hybrid")
 def test_leap_hybrid_real():
-    _need("dwave-hybrid")
     P = make_problem(3)
     res = reg.solve(P, "dwave-hybrid", time_limit_s=5)
     assert evaluate_route(P, res.nodes).objective >= solve_exact(P).objective_reported * (1 - 1e-9)
 
 
-@pytest.mark.parametrize("name", ["gurobi", "cplex"])
+@pytest.mark.parametrize("name", backends("gurobi", "cplex"))
 def test_licence_too_small_is_detected_before_solving(name):
-    _need(name)
     P = make_problem(6)  # 127 cells, ~1,400 variables: above both free licences
     with pytest.raises(LicenceLimitError) as exc:
         reg.solve(P, name, time_limit_s=5)
@@ -96,34 +131,38 @@ def test_licence_too_small_is_detected_before_solving(name):
     assert "variables" in msg and "corridor" in msg and "licen" in msg.lower()
 
 
+@requires_gurobi
 def test_corridor_makes_it_fit_gurobi():
-    _need("gurobi")
     P = make_problem(6, seed=2)
     ref = solve_exact(P)
     cor = corridor_reduce(P, rings=0, reference=ref.nodes, certified_route=ref.nodes)
     assert cor.optimum_inside and cor.kept_cells < P.n_nodes
-    if build_cqm(cor.problem).size.variables > 200:
-        pytest.skip("corridor still above the pip licence")
+    assert build_cqm(cor.problem).size.variables <= 200  # inside the pip licence
     res = reg.solve(cor.problem, "gurobi", time_limit_s=20)
+    assert res.optimal
     assert evaluate_route(P, cor.sub.to_parent(res.nodes)).objective == pytest.approx(ref.objective_reported, rel=1e-6)
 
 
+@requires_scip
 def test_time_limit_hit_is_reported():
-    _need("scip")
-    P = make_problem(8, seed=5)
-    try:
-        res = reg.solve(P, "scip", time_limit_s=0.5)
-    except InfeasibleModelError as exc:
-        assert "time_limit_s" in str(exc)
-    else:
-        assert res.status in ("time_limit", "optimal")
-        if res.status == "time_limit":
-            assert not res.optimal
+    """The quadratic (epigraph) form needs ~20 s to prove this 469-cell optimum: at 3 s the best found (at least the
+    fewest-hops warm start) comes back flagged, inside the budget."""
+    P = make_problem(12, seed=5)
+    res = reg.solve(P, "scip", time_limit_s=3.0, turn_flow=False)
+    assert res.status == "time_limit" and not res.optimal
+    assert res.solve_seconds <= 3.0 + 1.0  # inside its budget (the target: 5 % or 1 s)
+    assert evaluate_route(P, res.nodes).objective >= solve_exact(P).objective_reported * (1 - 1e-9)
 
 
-@pytest.mark.parametrize("name", ["scip", "cplex", "gurobi"])
+@requires_scip
+def test_budget_spent_before_solving_is_clear():
+    """A budget smaller than building the SDK model: a clear error, never a silent overrun."""
+    with pytest.raises(InfeasibleModelError, match=r"within 0.001 s.*building the model.*time_limit_s"):
+        reg.solve(make_problem(8, seed=5), "scip", time_limit_s=0.001)
+
+
+@pytest.mark.parametrize("name", backends("scip", "cplex", "gurobi"))
 def test_infeasible_model_is_clear(name):
-    _need(name)
     P = make_problem(2, seed=0)
     M = build_cqm(P)
     M.cqm.add_constraint_from_iterable([(M.x_labels[0], 1.0)], ">=", 2.0, label="impossible")

@@ -14,6 +14,8 @@ CPXERR_RESTRICTED_VERSION = 1016
 #: Probe models never need more than this: Community Edition stops at 1,000 variables and 1,000
 #: constraints, so an engine that takes 1,001 of each is a full one.
 PROBE_CAP = 1001
+#: The model build checks the budget every this many rows.
+BUILD_CHECK_ROWS = 2000
 
 
 def sample_cqm(
@@ -32,7 +34,8 @@ def sample_cqm(
     cqm
         The model; binary products make it nonconvex, so ``optimalitytarget`` is 3 (global).
     time_limit_s
-        Wall-clock budget from the call (building the docplex model included).
+        Wall-clock budget from the call (the edition probe and building the docplex model included; docplex
+        hands the model to CPLEX inside ``solve``, so CPLEX gets what is left after the build).
     mip_gap, threads, seed
         CPLEX's ``mip.tolerances.mipgap``, ``threads`` (0: all cores) and ``randomseed``
         (None: CPLEX's default).
@@ -49,12 +52,12 @@ def sample_cqm(
     from docplex.mp.progress import ProgressClock, ProgressListener
     from docplex.mp.utils import DOcplexLimitsExceeded
 
+    run = SampleRun("cplex", time_limit_s)  # the budget counts from the call: edition probe and build included
     n_vars, n_cons, _ = cqm_size(cqm)
-    check_licence(n_vars, n_cons)  # before the clock: a probe, not the solver's work
+    check_licence(n_vars, n_cons)
     licence = licence_summary(n_vars, n_cons)
-    run = SampleRun("cplex", time_limit_s)
     flat = flatten_cqm(cqm)
-    m, xs = _to_docplex(flat)
+    m, xs = _to_docplex(flat, run)
     m.parameters.mip.tolerances.mipgap = float(mip_gap)
     m.parameters.threads = int(threads)
     if seed is not None:
@@ -170,8 +173,12 @@ def licence_limit_error(n_vars: int, n_cons: int, detail: str) -> LicenceLimitEr
 
 
 # ---------------------------------------------------------------------------- translation
-def _to_docplex(flat: FlatCQM) -> tuple[Any, list[Any]]:
-    """The docplex model of a flattened CQM and its variables (in ``flat.labels`` order)."""
+def _to_docplex(flat: FlatCQM, run: SampleRun) -> tuple[Any, list[Any]]:
+    """The docplex model of a flattened CQM and its variables (in ``flat.labels`` order).
+
+    The run's budget is checked every :data:`BUILD_CHECK_ROWS` rows: a budget spent before solving raises
+    :class:`InfeasibleModelError` (nothing was solved).
+    """
     from docplex.mp.model import Model
 
     m = Model(log_output=False)
@@ -189,7 +196,9 @@ def _to_docplex(flat: FlatCQM) -> tuple[Any, list[Any]]:
         return e + m.sum(b * xs[i] * xs[j] for i, j, b in quad) if quad else e
 
     m.minimize(expr(flat.obj_linear, flat.obj_quadratic) + flat.obj_offset)
-    for label, lin, quad, s, rhs in flat.constraints:
+    for r, (label, lin, quad, s, rhs) in enumerate(flat.constraints):
+        if r % BUILD_CHECK_ROWS == 0 and run.elapsed() > run.time_limit_s:
+            raise InfeasibleModelError(no_solution_text("CPLEX", run.time_limit_s, "building the model"))
         e = expr(lin, quad)
         m.add_constraint(e <= rhs if s == "<=" else (e >= rhs if s == ">=" else e == rhs), ctname=label)
     # binary products are nonconvex: let CPLEX solve to global optimality instead of refusing

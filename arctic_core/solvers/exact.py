@@ -1,8 +1,9 @@
-"""Certified-optimal routes: goal-directed Dijkstra on the arc-expanded graph, exact hop-indexed length window."""
+"""Certified-optimal routes: A* on the arc-expanded graph, hop-indexed walk bound, elementary search when it loops."""
 
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -13,7 +14,7 @@ from arctic_core._types import FloatArray, IntArray
 from arctic_core.errors import NoRouteError
 from arctic_core.grid.graph import components
 from arctic_core.routing.problem import RoutingProblem
-from arctic_core.solvers import _astar_kernel
+from arctic_core.solvers import _astar_kernel, _elementary
 from arctic_core.solvers.base import SolveResult
 
 #: Problems with at least this many turns use the compiled A* kernel (numba): it is ~2x faster, but
@@ -23,12 +24,12 @@ from arctic_core.solvers.base import SolveResult
 KERNEL_MIN_TURNS = 1_000_000
 #: Width (in cells) of the band around the guide route searched first for a tight cut-off.
 BAND_RINGS = 3
-#: Hard cap on hop layers of the length-window search (a route of more arcs is not searched).
-MAX_HOP_LAYERS = 20_000
+#: Budget of the elementary search when the caller gives none (the registry passes its time limit).
+ELEMENTARY_TIME_LIMIT_S = 60.0
 
 
 def solve_exact(problem: RoutingProblem, *, time_limit_s: float | None = None) -> SolveResult:
-    """Solve the routing model exactly.
+    """Solve the routing model exactly over simple routes, with a certificate.
 
     With every arc cost > 0 and every turn weight >= 0, a minimum of
     sum(arc costs) + sum(turn weights) over s->g walks is a shortest path in the
@@ -37,21 +38,24 @@ def solve_exact(problem: RoutingProblem, *, time_limit_s: float | None = None) -
     the exact cell-level distance to the goal without turn weights (a consistent lower
     bound), and Dijkstra on the reduced graph is cut at the cost of a known feasible route.
     When the optimum lies outside the length window [L_min, L_max], a hop-indexed search
-    over exactly-h-arc walks finds min_h (D_h + Phi_len(h)) exactly.
+    over exactly-h-arc walks finds min_h (D_h + Phi_len(h)), the walk bound.
 
-    The result is certified (``optimal=True``) when the optimal walk is a simple path
-    (visits no cell twice), as the model's degree constraints require. Otherwise the walk's
-    objective is a lower bound, the returned route is that walk with its loops cut out,
-    and ``gap`` says how far it may be from the optimum.
+    The walk optimum is a lower bound on every simple route; when it is a simple path it is
+    certified (``optimal=True``). When it revisits a cell (a length window that forces a long
+    route, or turn weights large against arc costs), the elementary search of
+    :mod:`arctic_core.solvers._elementary` resolves it: hop-indexed labels that remember the
+    critical cells they visited, pruned by the exact walk completion bound, until the bound
+    meets a simple route (certified) or ``time_limit_s`` runs out; then the best simple route
+    found is returned with status ``"bound"``, its ``bound`` and ``gap``.
 
     Parameters
     ----------
     problem
         The instance.
     time_limit_s
-        Unused (the search always completes); accepted for a uniform solver interface.
+        Budget of the elementary search (None: :data:`ELEMENTARY_TIME_LIMIT_S`); the plain
+        search always completes (milliseconds).
     """
-    del time_limit_s
     t0 = time.perf_counter()
     P = problem
     s = P.start
@@ -74,25 +78,38 @@ def solve_exact(problem: RoutingProblem, *, time_limit_s: float | None = None) -
     hops = len(arcs)
     in_window = hops >= P.L_min and (P.L_max == 0 or hops <= P.L_max)
     bound = walk_cost + P.phi_len(hops)
-    if not in_window:
-        bound, nodes, layer_note = _length_window(P, _valid_turns(P, h), hops)
-        notes.append(layer_note)
-
-    simple = len(np.unique(nodes)) == len(nodes)
-    if simple:
-        objective = _walk_cost(P, nodes) + P.phi_len(len(nodes) - 1)
-        status, optimal = "optimal", True
-        gap = 0.0
+    raw: dict[str, Any] = {"upper_bound_guide": float(upper), "walk_cost": float(walk_cost)}
+    status, optimal, gap = "optimal", True, 0.0
+    if in_window and len(np.unique(nodes)) == len(nodes):  # the plain path: certified in milliseconds
+        objective = _walk_cost(P, nodes) + P.phi_len(hops)
     else:
-        nodes = _cut_loops(nodes)
+        budget = ELEMENTARY_TIME_LIMIT_S if time_limit_s is None else float(time_limit_s)
+        el = _elementary.solve(P, *_moves(P, h), h, plain_cost=walk_cost, plain_hops=hops,
+                               walk=arcs if in_window else None, deadline=t0 + budget)
+        st = el.stats
+        raw["elementary"] = st
+        if not in_window and np.isfinite(el.walk_bound):
+            notes.append(f"length window [{P.L_min}, {P.L_max or 'inf'}] arcs: unconstrained optimum had {hops}; the "
+                         f"walk bound {el.walk_bound:.6g} has {len(el.walk)} arcs (hop layers 1..{st['table_layers']})")
+        nodes = _cut_loops(_arcs_to_nodes(P, el.walk if len(el.walk) else arcs)) if el.nodes is None else el.nodes
         objective = _walk_cost(P, nodes) + P.phi_len(len(nodes) - 1)
-        gap = (objective - bound) / max(abs(objective), 1e-12)
-        optimal = gap <= 1e-9
-        status = "optimal" if optimal else "lower_bound"
-        notes.append(
-            f"the optimal walk revisits a cell; its objective {bound:.6g} is a lower bound and the route shown "
-            f"is the walk with its loops cut ({objective:.6g}, gap {100 * gap:.3g}%)"
-        )
+        bound = el.bound
+        looped = len(el.walk) and len(np.unique(_arcs_to_nodes(P, el.walk))) <= len(el.walk)
+        how = (f"{st['relaxations']} relaxations, {st['critical_cells']} critical cells, "
+               f"{st['labels']:,} labels, {st['seconds']:.2f} s")
+        if el.certified:
+            bound = objective
+        if el.certified and looped:
+            notes.append(f"the walk bound {el.walk_bound:.6g} revisits a cell; the elementary search ({how}) "
+                         f"certified the best simple route, {objective:.6g} "
+                         f"(+{100 * (objective / el.walk_bound - 1):.3g}% over the walk bound)")
+        elif not el.certified:
+            gap = max(0.0, (objective - bound) / max(abs(objective), 1e-12))
+            status, optimal = "bound", False
+            what = (f"the walk bound {el.walk_bound:.6g} revisits a cell; the elementary search" if looped
+                    else "the length-window search")
+            notes.append(f"{what} stopped ({_STOPPED.get(el.reason, el.reason)}; {how}): every simple route costs "
+                         f"at least {bound:.6g}, the route shown costs {objective:.6g} (gap {100 * gap:.3g}%)")
     return SolveResult(
         solver="exact",
         nodes=np.asarray(nodes, dtype=np.int64),
@@ -102,9 +119,18 @@ def solve_exact(problem: RoutingProblem, *, time_limit_s: float | None = None) -
         bound=float(bound),
         gap=float(gap),
         solve_seconds=time.perf_counter() - t0,
-        raw={"upper_bound_guide": float(upper), "walk_cost": float(walk_cost)},
+        raw=raw,
         notes=tuple(notes),
     )
+
+
+#: Why the elementary search stopped, for the note.
+_STOPPED = {
+    "time": "time limit reached; raise time_limit_s",
+    "labels": f"more than {_elementary.MAX_LAYER_LABELS:,} labels in one hop layer",
+    "critical": f"more than {_elementary.MAX_CRITICAL} critical cells",
+    "table": "the completion table would exceed its memory cap",
+}
 
 
 # ---------------------------------------------------------------------------- search pieces
@@ -125,6 +151,16 @@ def _guide_path(P: RoutingProblem, nxt: IntArray) -> IntArray:
         cur = step[cur]
         nodes.append(cur)
     return np.asarray(nodes, dtype=np.int64)
+
+
+def _moves(P: RoutingProblem, h: FloatArray) -> tuple[FloatArray, IntArray]:
+    """(move weight per turn, inf where a simple path may not take it; the start's usable out-arcs)."""
+    valid = _valid_turns(P, h)
+    move_w = np.where(valid, P.arc_cost[P.turn_b] + P.turn_w, np.inf)
+    s = P.start
+    src = np.arange(P.arc_ptr[s], P.arc_ptr[s + 1], dtype=np.int64)
+    src = src[(P.arc_v[src] != s) & np.isfinite(h[P.arc_v[src]])]
+    return move_w, src
 
 
 def _valid_turns(P: RoutingProblem, h: FloatArray) -> npt.NDArray[np.bool_]:
@@ -223,59 +259,12 @@ def _astar(
     return float(true[best]), np.asarray(chain[::-1], dtype=np.int64)
 
 
-def _length_window(P: RoutingProblem, valid: npt.NDArray[np.bool_], plain_hops: int) -> tuple[float, IntArray, str]:
-    """min over h of (cheapest walk of exactly h arcs + Phi_len(h)), by hop layers."""
-    m, s, g = P.n_arcs, P.start, P.goal
-    a, b = P.turn_a[valid], P.turn_b[valid]
-    wt = P.arc_cost[b] + P.turn_w[valid]
-    order = np.argsort(b, kind="stable")
-    a, b, wt = a[order], b[order], wt[order]
-    heads, first = np.unique(b, return_index=True)
-    goal_arcs = P.in_arcs[P.in_ptr[g] : P.in_ptr[g + 1]]
-    lo, hi = P.arc_ptr[s], P.arc_ptr[s + 1]
-    D = np.full(m, np.inf)
-    D[lo:hi] = P.arc_cost[lo:hi]
-    D[P.arc_v == s] = np.inf
-    c_min = float(P.arc_cost.min())
-    best_obj, best_h, best_end = np.inf, -1, -1
-    preds: list[npt.NDArray[np.int32]] = []
-    too_long = P.L_max and plain_hops > P.L_max
-    h_max = plain_hops if too_long else MAX_HOP_LAYERS
-    hop = 1
-    while True:
-        k = int(np.argmin(D[goal_arcs])) if len(goal_arcs) else -1
-        cand = float(D[goal_arcs[k]]) + P.phi_len(hop) if k >= 0 else np.inf
-        if cand < best_obj:
-            best_obj, best_h, best_end = cand, hop, int(goal_arcs[k])
-        if hop >= h_max:
-            break
-        if hop >= P.L_min and (hop + 1) * c_min >= best_obj:
-            break
-        vals = D[a] + wt
-        newD = np.full(m, np.inf)
-        newD[heads] = np.minimum.reduceat(vals, first)
-        hit = np.isfinite(vals) & (vals == newD[b])
-        pl = np.full(m, -1, dtype=np.int32)
-        pl[b[hit]] = a[hit]
-        preds.append(pl)
-        D = newD
-        hop += 1
-    note = f"length window [{P.L_min}, {P.L_max or 'inf'}] arcs: unconstrained optimum had {plain_hops}; "
-    if not np.isfinite(best_obj):
-        raise NoRouteError("no route satisfies the length window; widen L_min/L_max or set W_len = 0")
-    if best_h == hop and hop >= MAX_HOP_LAYERS:
-        note += f"search stopped at {MAX_HOP_LAYERS} arcs. "
-    chain = [best_end]
-    for k in range(best_h - 1, 0, -1):
-        chain.append(int(preds[k - 1][chain[-1]]))
-    arcs = np.asarray(chain[::-1], dtype=np.int64)
-    note += f"best has {best_h} arcs (searched 1..{hop})"
-    return best_obj, _arcs_to_nodes(P, arcs), note
-
-
 # ---------------------------------------------------------------------------- helpers
 def _arcs_to_nodes(P: RoutingProblem, arcs: IntArray) -> IntArray:
     return np.concatenate([[P.arc_u[arcs[0]]], P.arc_v[arcs]]).astype(np.int64)
+
+
+_cut_loops = _elementary._cut_loops
 
 
 def _walk_cost(P: RoutingProblem, nodes: IntArray) -> float:
@@ -290,22 +279,6 @@ def _walk_cost(P: RoutingProblem, nodes: IntArray) -> float:
             return float("inf")
         total += float(P.turn_w[t].sum())
     return total
-
-
-def _cut_loops(nodes: IntArray) -> IntArray:
-    """Remove every cycle from a walk so each cell appears once (keeps first arrival, last departure)."""
-    out: list[int] = []
-    pos: dict[int, int] = {}
-    for v in map(int, nodes):
-        if v in pos:
-            cut = pos[v]
-            for w in out[cut + 1 :]:
-                del pos[w]
-            del out[cut + 1 :]
-        else:
-            pos[v] = len(out)
-            out.append(v)
-    return np.asarray(out, dtype=np.int64)
 
 
 def _unreachable_reason(P: RoutingProblem) -> str:

@@ -14,6 +14,8 @@ SIZE_LIMIT_ERRNO = 10010
 #: Probe models never need more than this: the size-limited licences stop at 2,000 (linear) and
 #: 200 (quadratic) variables, so a licence that takes 2,001 variables and constraints is a full one.
 PROBE_CAP = 2001
+#: The model build checks the budget every this many rows.
+BUILD_CHECK_ROWS = 2000
 
 
 def sample_cqm(
@@ -32,7 +34,7 @@ def sample_cqm(
     cqm
         The model; quadratic constraints are added as nonconvex quadratic constraints.
     time_limit_s
-        Wall-clock budget from the call (building the gurobipy model included).
+        Wall-clock budget from the call (the licence probe and building the gurobipy model included).
     mip_gap, threads, seed
         Gurobi's ``MIPGap``, ``Threads`` (0: all cores) and ``Seed`` (None: Gurobi's default).
     trajectory
@@ -48,12 +50,12 @@ def sample_cqm(
     import gurobipy as gp
 
     GRB = gp.GRB
+    run = SampleRun("gurobi", time_limit_s)  # the budget counts from the call: licence probe and build included
     n_vars, n_cons, quadratic = cqm_size(cqm)
-    check_licence(n_vars, n_cons, quadratic=quadratic)  # before the clock: a probe, not the solver's work
+    check_licence(n_vars, n_cons, quadratic=quadratic)
     licence = licence_summary(n_vars, n_cons, quadratic=quadratic)
-    run = SampleRun("gurobi", time_limit_s)
     flat = flatten_cqm(cqm)
-    m, xs = _to_gurobi(flat, gp)
+    m, xs = _to_gurobi(flat, gp, run)
     m.Params.TimeLimit = run.built()
     m.Params.MIPGap = float(mip_gap)
     m.Params.Threads = int(threads)
@@ -193,8 +195,12 @@ def licence_limit_error(n_vars: int, n_cons: int, *, quadratic: bool) -> Licence
 
 
 # ---------------------------------------------------------------------------- translation
-def _to_gurobi(flat: FlatCQM, gp: Any) -> tuple[Any, list[Any]]:
-    """The gurobipy model of a flattened CQM and its variables (in ``flat.labels`` order)."""
+def _to_gurobi(flat: FlatCQM, gp: Any, run: SampleRun) -> tuple[Any, list[Any]]:
+    """The gurobipy model of a flattened CQM and its variables (in ``flat.labels`` order).
+
+    The run's budget is checked every :data:`BUILD_CHECK_ROWS` rows: a budget spent before solving raises
+    :class:`InfeasibleModelError` (nothing was solved).
+    """
     GRB = gp.GRB
     m = gp.Model(env=_env())
     vt = {"BINARY": GRB.BINARY, "INTEGER": GRB.INTEGER, "REAL": GRB.CONTINUOUS}
@@ -215,7 +221,9 @@ def _to_gurobi(flat: FlatCQM, gp: Any) -> tuple[Any, list[Any]]:
     obj.addConstant(flat.obj_offset)
     m.setObjective(obj, GRB.MINIMIZE)
     sense = {"<=": GRB.LESS_EQUAL, ">=": GRB.GREATER_EQUAL, "==": GRB.EQUAL}
-    for label, lin, quad, s, rhs in flat.constraints:
+    for r, (label, lin, quad, s, rhs) in enumerate(flat.constraints):
+        if r % BUILD_CHECK_ROWS == 0 and run.elapsed() > run.time_limit_s:
+            raise InfeasibleModelError(no_solution_text("Gurobi", run.time_limit_s, "building the model"))
         if quad:
             m.addQConstr(quad_expr(lin, quad), sense[s], rhs, name=label)
         else:
