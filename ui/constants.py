@@ -22,8 +22,8 @@ PORTS: dict[str, tuple[float, float]] = {
 #: Solver time limit slider (seconds).
 TIME_LIMIT_S = {"min": 1, "max": 600, "step": 1, "value": 30}
 
-#: H3 resolutions offered in the sidebar (the core supports 3..7; 5 is the paper's).
-RESOLUTIONS = (3, 4, 5, 6, 7)
+#: H3 resolutions offered in the sidebar (the core supports 3..7; 5 is the paper's; 3 is not offered).
+RESOLUTIONS = (4, 5, 6, 7)  # res 3: the presets' start/goal lie 189-246 km from a sea cell (the CLI refuses it too)
 DEFAULT_RES = 5
 
 #: Map height in pixels (fits a 1366x768 laptop with the header).
