@@ -91,10 +91,11 @@ def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
             best[k] = r
     out = []
     for (res, _, _), r in best.items():
-        ref = best[(res, 0, "-")]
+        ref, one = best[(res, 0, "-")], best.get((res, 1, "warm"))
         out.append({**{k: v for k, v in r.items() if k not in ("load1_before", "load1_after")},
                     "load1": round((r["load1_before"] + r["load1_after"]) / 2, 2),
-                    "speedup": ref["tasks_s"] / r["tasks_s"], "speedup_wall": ref["wall_s"] / r["wall_s"]})
+                    "speedup": ref["tasks_s"] / r["tasks_s"], "speedup_wall": ref["wall_s"] / r["wall_s"],
+                    "speedup_vs_1": one["tasks_s"] / r["tasks_s"] if one and r["workers"] else None})
     return out
 
 
@@ -109,7 +110,6 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default=str(OUT / "sweep.json"))
     args = p.parse_args(argv)
 
-    from arctic_core.experiments import common
     from arctic_core.sweep.run import load_stages, scenario_key
 
     counts = [int(x) for x in args.workers.split(",")]
@@ -131,6 +131,14 @@ def main(argv: list[str] | None = None) -> int:
                 rows.append({**base, "rep": rep, **m["row"]})
                 print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
     summary = summarise(rows)
+    write(args, rows, summary)
+    return 0
+
+
+def write(args: argparse.Namespace, rows: list[dict[str, Any]], summary: list[dict[str, Any]]) -> None:
+    """The JSON (meta, summary, rows) and the CSV summary; the Markdown table on stdout."""
+    from arctic_core.experiments import common
+
     meta = common.metadata("sweep", quick=args.quick, seeds=[], settings={
         "preset": args.preset, "axes": {str(k): v for k, v in (QUICK if args.quick else CASES).items()},
         "solver": "exact", "vessel": "arc7-lng", "cluster": "LocalCluster(processes, 1 thread/worker, 127.0.0.1)"})
@@ -141,11 +149,10 @@ def main(argv: list[str] | None = None) -> int:
     import pandas as pd
 
     pd.DataFrame(summary).to_csv(out.with_suffix(".csv"), index=False)
-    cols = ["res", "workers", "share", "routes", "wall_s", "cluster_s", "share_s", "tasks_s", "speedup",
-            "speedup_wall", "sum_build_s", "sum_solve_s", "sum_cpu_s", "first_task_s", "overhead_s", "load1"]
+    cols = ["res", "workers", "share", "routes", "wall_s", "cluster_s", "share_s", "tasks_s", "speedup_vs_1",
+            "speedup", "speedup_wall", "sum_build_s", "sum_solve_s", "sum_cpu_s", "first_task_s", "overhead_s", "load1"]
     print(common.md_table(summary, cols))
     print(f"wrote {out} and {out.with_suffix('.csv')}")
-    return 0
 
 
 if __name__ == "__main__":

@@ -181,10 +181,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     s.add_argument("--serial", action="store_true", help="run in this process, no Dask (same as --workers 0)")
     s.add_argument("--scheduler", default=None, metavar="ADDRESS", help="use a running Dask scheduler, "
                    "e.g. tcp://10.0.0.5:8786 (the workers need arctic_core installed)")
-    s.add_argument("--share", choices=["warm", "plugin", "scatter"], default="warm",
-                   help="how workers get the graph and features: warm (default: built here into the disk cache, "
-                   "loaded once per worker), plugin (a worker plugin builds them before any task), scatter "
-                   "(built here and broadcast)")
+    s.add_argument("--share", choices=["plugin", "warm", "scatter"], default="plugin",
+                   help="how workers get the graph and features, built once here into the disk cache: plugin "
+                   "(default: a worker plugin loads them on every worker before any task), warm (each worker "
+                   "on its first task), scatter (broadcast from here)")
     s.add_argument("--out", default=None, metavar="FILE.csv|FILE.parquet", help="write the table")
     s.add_argument("--pareto", default="km,hours,worst_rio", metavar="A,B,...",
                    help="Pareto criteria (default km,hours,worst_rio; worst_rio and save_* are maximised)")

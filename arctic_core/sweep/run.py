@@ -19,7 +19,7 @@ from arctic_core.sweep.spec import Run, SweepSpec, weight_summary
 
 log = logging.getLogger(__name__)
 
-SHARE_MODES = ("warm", "plugin", "scatter")
+SHARE_MODES = ("plugin", "warm", "scatter")  # the default first (fastest measured)
 #: Columns that differ between two runs of the same sweep (left out when comparing tables).
 TIMING_COLUMNS = ("build_s", "solve_s", "task_s", "cpu_s", "worker", "started")
 OUT_FORMATS = (".csv", ".parquet")
@@ -180,6 +180,9 @@ WORKER_ENV = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None
 
 def _quiet_distributed() -> Callable[[], None]:
     """Keep distributed's INFO chatter off stderr unless this module logs at DEBUG; returns the undo."""
+    import distributed  # its import configures its loggers (INFO): quieten them after that
+
+    del distributed
     logger = logging.getLogger("distributed")
     level = logger.level
     if not log.isEnabledFor(logging.DEBUG):
@@ -222,7 +225,7 @@ def dask_client(workers: int = 2, scheduler: str | None = None, *, processes: bo
             from distributed import Client
 
             try:
-                client = Client(scheduler, timeout="20s")
+                client = Client(scheduler, timeout="10s")
             except (OSError, TimeoutError, ValueError) as exc:
                 msg = f"cannot reach the Dask scheduler at {scheduler}: {exc}"
                 raise SweepError(msg) from exc
@@ -345,16 +348,16 @@ def check_out(path: str | Path | None) -> None:
 
 
 def run_sweep(spec: SweepSpec, *, workers: int = 2, scheduler: str | None = None, client: Any = None,
-              share: str = "warm", solver: str = "exact", time_limit_s: float | None = None,
+              share: str = "plugin", solver: str = "exact", time_limit_s: float | None = None,
               pareto: Sequence[str] | str | None = None, conventional: bool = True, robust: str | None = None,
               progress: Progress | None = None, processes: bool = True) -> SweepResult:
     """Run every combination of ``spec`` and return the table.
 
     ``workers == 0`` (and no ``scheduler``/``client``) runs in this process; otherwise on Dask:
     ``client`` if given, a scheduler at ``scheduler``, or a LocalCluster of ``workers`` processes.
-    ``share`` says how the graph and features reach the workers: ``warm`` (built once here, which
-    fills the disk cache, then once per worker process from it), ``plugin`` (a worker plugin builds
-    them on every worker before the tasks), ``scatter`` (built here, broadcast to the workers).
+    ``share`` says how the graph and features reach the workers, all built once here first (which
+    fills the disk cache): ``plugin`` (default: a worker plugin loads them on every worker before any
+    task), ``warm`` (each worker process loads them on its first task), ``scatter`` (broadcast from here).
     ``robust`` (mean or worst) also scores every route on every day (:mod:`arctic_core.sweep.robust`).
     """
     import pandas as pd
