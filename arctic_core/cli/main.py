@@ -23,6 +23,10 @@ EPILOG = """examples:
   arctic-route grid --preset nsr --res 5 --out cells.geojson
   arctic-route export-problem --preset small --out problem.json
   arctic-route data inspect my_cmems.nc --var-map cice=siconc,hice=sithick
+  arctic-route route --preset nsr --vessel arc7-lng --out route.rtz
+  arctic-route route --preset small --ice-class PC6 --buffer-rings 1 --depart 2024-11-02T06:00 --json
+  arctic-route score --route my_plan.rtz --preset small --vessel pc5-research
+  arctic-route sweep --preset small --vary ice_class=PC5,PC7 --vary W_turn=5,20 --out sweep.csv
 
 environment:
   ARCTIC_ROUTE_CACHE      cache folder (default ~/.cache/arctic-route)
