@@ -2,17 +2,18 @@
 
 from __future__ import annotations
 
-import logging
-import os
 from typing import Any
 
 import numpy as np
 
+from arctic_core import _jit
 from arctic_core._types import FloatArray, IntArray
+from arctic_core.solvers._heap import head_bound, heap_grow, heap_pop, heap_push, search_arrays
 
-log = logging.getLogger(__name__)
-
-
+#: Heap capacity a search starts with (doubled when full).
+HEAP_START = 1024
+#: Helpers the kernel calls: compiled first and rebound in this module, so the kernel compiles against them.
+_HELPERS = (search_arrays, head_bound, heap_grow, heap_push, heap_pop)
 _KERNEL: Any = None
 _TRIED = False
 
@@ -42,17 +43,10 @@ def warm_up() -> bool:
 
 def _kernel() -> Any:
     global _KERNEL, _TRIED  # noqa: PLW0603 - one compiled function per process, never mutated after
-    if _TRIED:
-        return _KERNEL
-    _TRIED = True
-    if os.environ.get("ARCTIC_ROUTE_NO_NUMBA"):
-        return None
-    try:
-        import numba
-    except ImportError:  # pragma: no cover - numba is a dependency; keep the SciPy path working without it
-        log.info("numba not installed: the exact solver uses SciPy's Dijkstra")
-        return None
-    _KERNEL = numba.njit(cache=True, nogil=True)(_astar_impl)
+    if not _TRIED:
+        _TRIED = True
+        kernels = _jit.compile_kernels(globals(), _HELPERS, _astar_impl)
+        _KERNEL = kernels[0] if kernels else None
     return _KERNEL
 
 
@@ -87,73 +81,34 @@ def astar(
 
 
 def _astar_impl(turn_ptr, turn_b, turn_w, arc_cost, arc_v, h, src_arcs, start, goal, upper):  # type: ignore[no-untyped-def]
-    m = arc_cost.shape[0]
-    g = np.full(m, np.inf)
-    pred = np.full(m, -1, dtype=np.int64)
-    closed = np.zeros(m, dtype=np.bool_)
-    cap = 1024
-    hk = np.empty(cap, dtype=np.float64)  # binary min-heap of (f, state), lazy deletion
-    hv = np.empty(cap, dtype=np.int64)
+    # heap of (f, state) with lazy deletion, grown before a state's moves when they might not fit
+    g, pred, closed, hk, hv = search_arrays(arc_cost.shape[0], max(HEAP_START, src_arcs.shape[0]))
     size = 0
     for a in src_arcs:
-        v = arc_v[a]
-        if v == start or not np.isfinite(h[v]):
+        ha = head_bound(a, arc_v, h, start)
+        if not np.isfinite(ha):
             continue
         ga = arc_cost[a]
         if ga < g[a]:
             g[a] = ga
-            f = ga + h[v]
+            f = ga + ha
             if f <= upper:
-                if size == cap:
-                    cap *= 2
-                    hk = np.concatenate((hk, np.empty(cap - size)))
-                    hv = np.concatenate((hv, np.empty(cap - size, dtype=np.int64)))
-                i = size
-                size += 1
-                while i > 0:
-                    p = (i - 1) >> 1
-                    if hk[p] <= f:
-                        break
-                    hk[i] = hk[p]
-                    hv[i] = hv[p]
-                    i = p
-                hk[i] = f
-                hv[i] = a
-    while size > 0:
-        a = hv[0]
-        # pop the root
-        size -= 1
-        lastk = hk[size]
-        lastv = hv[size]
-        i = 0
-        while True:
-            c = 2 * i + 1
-            if c >= size:
-                break
-            if c + 1 < size and hk[c + 1] < hk[c]:
-                c += 1
-            if hk[c] >= lastk:
-                break
-            hk[i] = hk[c]
-            hv[i] = hv[c]
-            i = c
-        if size > 0:
-            hk[i] = lastk
-            hv[i] = lastv
-        if closed[a]:
-            continue
-        closed[a] = True
+                size = heap_push(hk, hv, size, f, a)
+    while True:
+        a, size = heap_pop(hk, hv, size, closed, False, True)
+        if a < 0:
+            break
         if arc_v[a] == goal:
             return a, g[a], pred
+        need = size + turn_ptr[a + 1] - turn_ptr[a]
+        if need > hk.shape[0]:
+            hk, hv = heap_grow(hk, hv, need)
         ga = g[a]
         for t in range(turn_ptr[a], turn_ptr[a + 1]):
             b = turn_b[t]
             if closed[b]:
                 continue
-            v = arc_v[b]
-            if v == start:
-                continue
-            hvv = h[v]
+            hvv = head_bound(b, arc_v, h, start)
             if not np.isfinite(hvv):
                 continue
             nb = ga + arc_cost[b] + turn_w[t]
@@ -162,19 +117,5 @@ def _astar_impl(turn_ptr, turn_b, turn_w, arc_cost, arc_v, h, src_arcs, start, g
                 pred[b] = a
                 f = nb + hvv
                 if f <= upper:
-                    if size == cap:
-                        cap *= 2
-                        hk = np.concatenate((hk, np.empty(cap - size)))
-                        hv = np.concatenate((hv, np.empty(cap - size, dtype=np.int64)))
-                    i = size
-                    size += 1
-                    while i > 0:
-                        p = (i - 1) >> 1
-                        if hk[p] <= f:
-                            break
-                        hk[i] = hk[p]
-                        hv[i] = hv[p]
-                        i = p
-                    hk[i] = f
-                    hv[i] = b
+                    size = heap_push(hk, hv, size, f, b)
     return -1, np.inf, pred

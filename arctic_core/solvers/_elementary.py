@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 import time
 from typing import Any
 
 import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
+from arctic_core import _jit
 from arctic_core._types import BoolArray, FloatArray, IntArray
 from arctic_core.routing.problem import RoutingProblem
 
@@ -77,6 +77,18 @@ def _table_impl(B, nxt, k_top, k_low, move_w, turn_ptr, turn_b, goal_arc, lo, hi
         nxt[:] = cur
 
 
+def _move(t, c, move_w, turn_b, brow, cap):  # type: ignore[no-untyped-def]
+    """(arc, cost) of move t from a label of cost c; arc -1 when the move is barred or its completion exceeds cap."""
+    w = move_w[t]
+    if w == np.inf:
+        return -1, np.inf
+    b = turn_b[t]
+    x = c + w
+    if x + brow[b] > cap:
+        return -1, x
+    return b, x
+
+
 def _extend_impl(cur_arc, cur_mask, cur_cost, brow, turn_ptr, turn_b, move_w, arc_v, node_bit, reach, cap,
                  max_out):  # type: ignore[no-untyped-def]
     """Extend one hop layer of labels by every allowed move, prune by ``cost + B <= cap``, drop dominated labels.
@@ -102,12 +114,8 @@ def _extend_impl(cur_arc, cur_mask, cur_cost, brow, turn_ptr, turn_b, move_w, ar
         a = cur_arc[i]
         c = cur_cost[i]
         for t in range(turn_ptr[a], turn_ptr[a + 1]):
-            w = move_w[t]
-            if w == np.inf:
-                continue
-            b = turn_b[t]
-            x = c + w
-            if x + brow[b] > cap:
+            b, x = _move(t, c, move_w, turn_b, brow, cap)
+            if b < 0:
                 continue
             v = arc_v[b]
             bit = node_bit[v]
@@ -173,12 +181,8 @@ def _simple_layer_impl(cur, cur_cost, flat_arc, flat_par, brow, turn_ptr, turn_b
         a = flat_arc[gid]
         marked = False
         for t in range(turn_ptr[a], turn_ptr[a + 1]):
-            w = move_w[t]
-            if w == np.inf:
-                continue
-            b = turn_b[t]
-            x = c + w
-            if x >= best[b] or x + brow[b] > cap:
+            b, x = _move(t, c, move_w, turn_b, brow, cap)
+            if b < 0 or x >= best[b]:
                 continue
             if not marked:
                 g = gid
@@ -213,20 +217,11 @@ _KERNELS: dict[str, Any] = {}
 
 def _kernels() -> dict[str, Any]:
     """The kernels, compiled by numba once per process (cached on disk); plain Python without numba."""
-    if _KERNELS:
-        return _KERNELS
-    impls = {"table": _table_impl, "extend": _extend_impl, "simple_layer": _simple_layer_impl}
-    compiled = False
-    if not os.environ.get("ARCTIC_ROUTE_NO_NUMBA"):
-        try:
-            import numba
-
-            impls = {k: numba.njit(cache=True, nogil=True)(f) for k, f in impls.items()}
-            compiled = True
-        except ImportError:  # pragma: no cover - numba is a dependency; the same code runs in Python then
-            pass
-    _KERNELS.update(impls)
-    _KERNELS["compiled"] = compiled
+    if not _KERNELS:
+        impls = (_table_impl, _extend_impl, _simple_layer_impl)
+        kernels = _jit.compile_kernels(globals(), (_move,), *impls)
+        _KERNELS.update(zip(("table", "extend", "simple_layer"), kernels or impls, strict=True))
+        _KERNELS["compiled"] = kernels is not None
     return _KERNELS
 
 

@@ -7,18 +7,15 @@ compile against them. ``timedep.py`` holds the public API, input checks and the 
 
 from __future__ import annotations
 
-import logging
 import math
-import os
 import threading
-from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 
+from arctic_core import _jit
 from arctic_core._types import BoolArray, FloatArray, IntArray
-
-log = logging.getLogger(__name__)
+from arctic_core.solvers._heap import head_bound, heap_pop, heap_push, search_arrays
 
 #: Spacing of the field's samples: row d of a by-day array holds the value at t = 24 d hours.
 HOURS_PER_DAY = 24.0
@@ -71,43 +68,6 @@ def _enter(H: FloatArray, SA: FloatArray, SI: IntArray, fix_col: IntArray, a: in
     return t, arr
 
 
-def _heap_push(hk: FloatArray, hv: IntArray, size: int, key: float, val: int) -> int:
-    i = size
-    while i > 0:
-        p = (i - 1) >> 1
-        if hk[p] <= key:
-            break
-        hk[i] = hk[p]
-        hv[i] = hv[p]
-        i = p
-    hk[i] = key
-    hv[i] = val
-    return size + 1
-
-
-def _heap_pop(hk: FloatArray, hv: IntArray, size: int) -> tuple[int, float, int]:
-    """Remove the root of the binary min-heap: (its value, its key, the new size)."""
-    val, key = hv[0], hk[0]
-    size -= 1
-    lastk, lastv = hk[size], hv[size]
-    i = 0
-    while True:
-        c = 2 * i + 1
-        if c >= size:
-            break
-        if c + 1 < size and hk[c + 1] < hk[c]:
-            c += 1
-        if hk[c] >= lastk:
-            break
-        hk[i] = hk[c]
-        hv[i] = hv[c]
-        i = c
-    if size > 0:
-        hk[i] = lastk
-        hv[i] = lastv
-    return val, key, size
-
-
 def _day_index(t: float, n: int) -> int:
     if t <= 0.0:
         return 0
@@ -151,29 +111,28 @@ def _dominates(c1: float, t1: float, c2: float, t2: float, upper: float, rates: 
     return c1 + saving <= c2
 
 
+class Labels(NamedTuple):
+    """The cost search's state, kept between resumable kernel calls: label pool, lists per arc state, heap, scalars."""
+
+    lc: FloatArray  # (cap,) cost of a label
+    lt: FloatArray  # (cap,) its time (arrival at the end of its arc)
+    lpred: IntArray  # (cap,) its parent label, -1 on a start arc
+    lstate: IntArray  # (cap,) its arc state
+    lnext: IntArray  # (cap,) the next label of the same arc state, -1 last
+    lalive: BoolArray  # (cap,) neither dominated nor pruned
+    head: IntArray  # (m,) first label of an arc state, -1 none
+    cnt: IntArray  # (m,) live labels of an arc state
+    hk: FloatArray  # (cap,) heap keys: cost + lower bound to the goal
+    hv: IntArray  # (cap,) heap values: labels
+    iscal: IntArray  # integer scalars, slots I_*
+    fscal: FloatArray  # float scalars, slots F_*
+
+
 def _offer(
-    b: int,
-    c2: float,
-    t2: float,
-    parent: int,
-    hb: float,
-    is_goal: bool,
-    rates: FloatArray,
-    max_labels: int,
-    lc: FloatArray,
-    lt: FloatArray,
-    lpred: IntArray,
-    lstate: IntArray,
-    lnext: IntArray,
-    lalive: BoolArray,
-    head: IntArray,
-    cnt: IntArray,
-    hk: FloatArray,
-    hv: IntArray,
-    iscal: IntArray,
-    fscal: FloatArray,
+    b: int, c2: float, t2: float, parent: int, hb: float, is_goal: bool, rates: FloatArray, max_labels: int, S: Labels
 ) -> int:
     """Add label (c2, t2) at arc state b unless it is dominated, the state is full, or it cannot beat the bound."""
+    lc, lt, lpred, lstate, lnext, lalive, head, cnt, hk, hv, iscal, fscal = S
     upper = fscal[F_UPPER]
     if c2 + hb >= upper:
         return -1
@@ -217,7 +176,7 @@ def _offer(
     lnext[k] = head[b]
     head[b] = k
     cnt[b] += 1
-    iscal[I_HEAP] = _heap_push(hk, hv, iscal[I_HEAP], c2 + hb, k)
+    iscal[I_HEAP] = heap_push(hk, hv, iscal[I_HEAP], c2 + hb, k)
     if is_goal and c2 < upper:
         fscal[F_UPPER] = c2
         iscal[I_BESTGOAL] = k
@@ -238,13 +197,8 @@ def _earliest_impl(
     depart: float,
 ) -> tuple[int, FloatArray, IntArray, int]:
     """Time-dependent Dijkstra over arc states: (goal arc or -1, arrival per arc, predecessor arc, pushes)."""
-    m = arc_v.shape[0]
-    arr = np.full(m, np.inf)
-    pred = np.full(m, -1, dtype=np.int64)
-    closed = np.zeros(m, dtype=np.bool_)
     cap = turn_b.shape[0] + src.shape[0] + 1  # each arc is improved at most once per incoming turn
-    hk = np.empty(cap, dtype=np.float64)
-    hv = np.empty(cap, dtype=np.int64)
+    arr, pred, closed, hk, hv = search_arrays(arc_v.shape[0], cap)
     size = 0
     pushes = 0
     for i in range(src.shape[0]):
@@ -254,13 +208,12 @@ def _earliest_impl(
         ta = _enter(H, SA, SI, fix_col, a, depart)[1]
         if ta < arr[a]:
             arr[a] = ta
-            size = _heap_push(hk, hv, size, ta, a)
+            size = heap_push(hk, hv, size, ta, a)
             pushes += 1
-    while size > 0:
-        a, _, size = _heap_pop(hk, hv, size)
-        if closed[a]:
-            continue
-        closed[a] = True
+    while True:
+        a, size = heap_pop(hk, hv, size, closed, False, True)
+        if a < 0:
+            break
         if arc_v[a] == goal:
             return a, arr, pred, pushes
         ta = arr[a]
@@ -272,7 +225,7 @@ def _earliest_impl(
             if tb < arr[b]:
                 arr[b] = tb
                 pred[b] = a
-                size = _heap_push(hk, hv, size, tb, b)
+                size = heap_push(hk, hv, size, tb, b)
                 pushes += 1
     return -1, arr, pred, pushes
 
@@ -295,107 +248,52 @@ def _labels_impl(
     max_labels: int,
     max_pops: int,
     max_deg: int,
-    lc: FloatArray,
-    lt: FloatArray,
-    lpred: IntArray,
-    lstate: IntArray,
-    lnext: IntArray,
-    lalive: BoolArray,
-    head: IntArray,
-    cnt: IntArray,
-    hk: FloatArray,
-    hv: IntArray,
-    iscal: IntArray,
-    fscal: FloatArray,
+    S: Labels,
 ) -> int:
     """Resumable label-setting search: 0 = finished (best goal label in iscal), 1 = pop budget used, 2 = pool full."""
-    cap = lc.shape[0]
+    cap = S.lc.shape[0]
+    iscal, fscal = S.iscal, S.fscal
     if iscal[I_INIT] == 0:
         iscal[I_INIT] = 1
         for i in range(src.shape[0]):
             a = src[i]
-            v = arc_v[a]
-            if v == start or not np.isfinite(h[v]):
+            ha = head_bound(a, arc_v, h, start)
+            if not np.isfinite(ha):
                 continue
             e, ta = _enter(H, SA, SI, fix_col, a, fscal[F_DEPART])
             if not np.isfinite(ta):
                 continue
-            _offer(
-                a,
-                _interp_hours(C, a, e),
-                ta,
-                -1,
-                h[v],
-                v == goal,
-                rates,
-                max_labels,
-                lc,
-                lt,
-                lpred,
-                lstate,
-                lnext,
-                lalive,
-                head,
-                cnt,
-                hk,
-                hv,
-                iscal,
-                fscal,
-            )
+            _offer(a, _interp_hours(C, a, e), ta, -1, ha, arc_v[a] == goal, rates, max_labels, S)
     pops = 0
     while iscal[I_HEAP] > 0:
         if pops >= max_pops:
             return 1
         if cap - iscal[I_POOL] < max_deg:
             return 2
-        j, _, size = _heap_pop(hk, hv, iscal[I_HEAP])
+        j, size = heap_pop(S.hk, S.hv, iscal[I_HEAP], S.lalive, True, False)  # the first live label
         iscal[I_HEAP] = size
-        if not lalive[j]:
-            continue
+        if j < 0:
+            break
         pops += 1
         iscal[I_POPS] += 1
-        a = lstate[j]
+        a = S.lstate[j]
         v = arc_v[a]
         if v == goal:  # keys are cost + a consistent lower bound: the first goal label out is the cheapest
             iscal[I_BEST] = j
             return 0
-        cj = lc[j]
+        cj = S.lc[j]
         if cj + h[v] >= fscal[F_UPPER]:
             continue
-        tj = lt[j]
+        tj = S.lt[j]
         for t in range(turn_ptr[a], turn_ptr[a + 1]):
             b = turn_b[t]
-            vb = arc_v[b]
-            if vb == start:
-                continue
-            hb = h[vb]
+            hb = head_bound(b, arc_v, h, start)
             if not np.isfinite(hb):
                 continue
             e, tb = _enter(H, SA, SI, fix_col, b, tj)
             if not np.isfinite(tb):
                 continue
-            _offer(
-                b,
-                cj + _interp_hours(C, b, e) + turn_w[t],
-                tb,
-                j,
-                hb,
-                vb == goal,
-                rates,
-                max_labels,
-                lc,
-                lt,
-                lpred,
-                lstate,
-                lnext,
-                lalive,
-                head,
-                cnt,
-                hk,
-                hv,
-                iscal,
-                fscal,
-            )
+            _offer(b, cj + _interp_hours(C, b, e) + turn_w[t], tb, j, hb, arc_v[b] == goal, rates, max_labels, S)
     iscal[I_BEST] = -1  # nothing cheaper than the known route
     return 0
 
@@ -408,49 +306,25 @@ class _Kernels(NamedTuple):
 
 
 #: Helpers the kernels call: compiled first and rebound in this module, so the kernels compile against them.
-_HELPERS = ("_interp_hours", "_enter", "_heap_push", "_heap_pop", "_day_index", "_dominates", "_offer")
+_HELPERS = (
+    "_interp_hours", "_enter", "search_arrays", "head_bound", "heap_push", "heap_pop", "_day_index", "_dominates",
+    "_offer",
+)
 _KERNELS: _Kernels | None = None
 _LOCK = threading.Lock()
-
-
-def _cache_writable() -> bool:
-    """numba's cache=True writes beside this file (or to NUMBA_CACHE_DIR); only ask for it when that can work."""
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        return True
-    here = Path(__file__).resolve().parent
-    pycache = here / "__pycache__"
-    return os.access(pycache if pycache.is_dir() else here, os.W_OK)
 
 
 def _kernels() -> _Kernels:
     """The search kernels: compiled by numba on first use (importing this module never imports numba)."""
     global _KERNELS  # noqa: PLW0603 - built once per process, never mutated after
     with _LOCK:
-        if _KERNELS is not None:
-            return _KERNELS
-        python = _Kernels(_earliest_impl, _labels_impl, compiled=False)
-        if os.environ.get("ARCTIC_ROUTE_NO_NUMBA"):
-            _KERNELS = python
-            return python
-        try:
-            import numba
-        except ImportError:  # pragma: no cover - numba is a dependency; keep a (slow) pure-Python path anyway
-            log.info("numba not installed: time-dependent searches run in pure Python")
-            _KERNELS = python
-            return python
-        cache = _cache_writable()
-
-        def jit(fn: Any) -> Any:
-            try:
-                return numba.njit(cache=cache, nogil=True)(fn)
-            except RuntimeError as exc:  # no cache locator for this file: compile per process instead
-                log.info("numba cannot cache %s (%s); compiling without a cache", fn.__name__, exc)
-                return numba.njit(nogil=True)(fn)
-
-        g = globals()
-        for name in _HELPERS:
-            g[name] = jit(g[name])
-        _KERNELS = _Kernels(jit(_earliest_impl), jit(_labels_impl), compiled=True)
+        if _KERNELS is None:
+            g = globals()
+            kernels = _jit.compile_kernels(g, [g[name] for name in _HELPERS], _earliest_impl, _labels_impl)
+            if kernels is None:  # ARCTIC_ROUTE_NO_NUMBA or no numba: the same code runs in (slow) pure Python
+                _KERNELS = _Kernels(_earliest_impl, _labels_impl, compiled=False)
+            else:
+                _KERNELS = _Kernels(*kernels, compiled=True)
         return _KERNELS
 
 
@@ -475,7 +349,8 @@ def dijkstra_time(
 
 
 def label_search(*args: Any) -> int:
-    """One resumable chunk of the label-setting search; the arguments and status codes of ``_labels_impl``."""
+    """One resumable chunk of the label-setting search; the arguments (state in a :class:`Labels`) and status codes
+    of ``_labels_impl``."""
     return int(_kernels().labels(*args))
 
 

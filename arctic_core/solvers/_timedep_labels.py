@@ -26,8 +26,12 @@ from arctic_core.solvers._timedep_kernel import (
     R_DROP,
     R_RISE,
     Field,
+    Labels,
     label_search,
 )
+
+#: The fields of :class:`Labels` with one entry per label (the heap never holds more entries than the pool).
+POOL_FIELDS = ("lc", "lt", "lpred", "lstate", "lnext", "lalive", "hk", "hv")
 
 
 def dominance_rates(F: Field) -> FloatArray:
@@ -90,15 +94,14 @@ def cheapest(
     rates = dominance_rates(F)
     max_deg = int(np.max(np.diff(P.turn_ptr))) if m else 0
     cap = max(1 << 14, 4 * (len(src) + max_deg + 1))
-    lc, lt = np.empty(cap), np.empty(cap)
-    lpred, lstate, lnext = (np.empty(cap, dtype=np.int64) for _ in range(3))
-    lalive = np.zeros(cap, dtype=np.bool_)
-    hk, hv = np.empty(cap), np.empty(cap, dtype=np.int64)
-    head = np.full(m, -1, dtype=np.int64)
-    cnt = np.zeros(m, dtype=np.int64)
     iscal = np.zeros(8, dtype=np.int64)
     iscal[I_BEST] = iscal[I_BESTGOAL] = -1
     fscal = np.array([upper, depart, 1.0 / float(cmin.min())], dtype=np.float64)
+    S = Labels(
+        lc=np.empty(cap), lt=np.empty(cap), lpred=np.empty(cap, dtype=np.int64), lstate=np.empty(cap, dtype=np.int64),
+        lnext=np.empty(cap, dtype=np.int64), lalive=np.zeros(cap, dtype=np.bool_), head=np.full(m, -1, dtype=np.int64),
+        cnt=np.zeros(m, dtype=np.int64), hk=np.empty(cap), hv=np.empty(cap, dtype=np.int64), iscal=iscal, fscal=fscal,
+    )
     turn_ptr = np.ascontiguousarray(P.turn_ptr, dtype=np.int64)
     turn_b = np.ascontiguousarray(P.turn_b, dtype=np.int64)
     turn_w = np.ascontiguousarray(P.turn_w, dtype=np.float64)
@@ -108,46 +111,13 @@ def cheapest(
         if deadline is not None and time.perf_counter() >= deadline:
             timed_out = True
             break
-        status = label_search(
-            turn_ptr,
-            turn_b,
-            turn_w,
-            arc_v,
-            F.H,
-            F.C,
-            F.SA,
-            F.SI,
-            F.fix_col,
-            h,
-            rates,
-            src,
-            P.start,
-            P.goal,
-            max_labels,
-            pops_per_call,
-            max_deg,
-            lc,
-            lt,
-            lpred,
-            lstate,
-            lnext,
-            lalive,
-            head,
-            cnt,
-            hk,
-            hv,
-            iscal,
-            fscal,
-        )
+        status = label_search(turn_ptr, turn_b, turn_w, arc_v, F.H, F.C, F.SA, F.SI, F.fix_col, h, rates, src,
+                              P.start, P.goal, max_labels, pops_per_call, max_deg, S)
         if status == 0:
             break
-        if status == 2:  # label pool full: double it (the heap never holds more entries than the pool)
-            lc, lt, hk = (np.concatenate([x, np.empty(cap)]) for x in (lc, lt, hk))
-            lpred, lstate, lnext, hv = (
-                np.concatenate([x, np.empty(cap, dtype=np.int64)]) for x in (lpred, lstate, lnext, hv)
-            )
-            lalive = np.concatenate([lalive, np.zeros(cap, dtype=np.bool_)])
-            cap *= 2
+        if status == 2:  # label pool full: double it
+            S = S._replace(**{name: np.concatenate([x, np.zeros_like(x)]) for name, x in S._asdict().items()
+                              if name in POOL_FIELDS})
     n_labels = int(iscal[I_POOL])
     capped = int(iscal[I_CAPPED])
     best = int(iscal[I_BESTGOAL] if timed_out else iscal[I_BEST])
@@ -155,8 +125,8 @@ def cheapest(
     if best >= 0:
         chain = []
         while best >= 0:
-            chain.append(int(lstate[best]))
-            best = int(lpred[best])
+            chain.append(int(S.lstate[best]))
+            best = int(S.lpred[best])
         walk = np.asarray(chain[::-1], dtype=np.int64)
     notes = [
         f"bi-criteria label search: {n_labels} labels, {int(iscal[I_DOMINATED])} discarded by dominance, "
@@ -172,7 +142,7 @@ def cheapest(
         )
     if timed_out:
         if not capped and iscal[I_INIT]:  # every unexpanded walk has a label in the heap: its least key bounds
-            bound = min(float(hk[0]) if iscal[I_HEAP] > 0 else np.inf, float(fscal[F_UPPER]))
+            bound = min(float(S.hk[0]) if iscal[I_HEAP] > 0 else np.inf, float(fscal[F_UPPER]))
         notes.append(
             "time_limit_s reached before the label search finished: the route is the best found so far"
             + (f" (lower bound {bound:.6g})" if bound is not None else "")

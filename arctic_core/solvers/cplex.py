@@ -7,15 +7,13 @@ from typing import Any, ClassVar
 
 from arctic_core.errors import InfeasibleModelError, LicenceLimitError
 from arctic_core.solvers.base import SampleRun, Solver, SolveResult
-from arctic_core.solvers.miqp import FlatCQM, cqm_size, flatten_cqm, infeasible_text, no_solution_text
+from arctic_core.solvers.miqp import FlatCQM, check_budget, cqm_size, flatten_cqm, infeasible_text, no_solution_text
 
 #: CPLEX error code of the Community (promotional) edition's size limit.
 CPXERR_RESTRICTED_VERSION = 1016
 #: Probe models never need more than this: Community Edition stops at 1,000 variables and 1,000
 #: constraints, so an engine that takes 1,001 of each is a full one.
 PROBE_CAP = 1001
-#: The model build checks the budget every this many rows.
-BUILD_CHECK_ROWS = 2000
 
 
 def sample_cqm(
@@ -176,8 +174,8 @@ def licence_limit_error(n_vars: int, n_cons: int, detail: str) -> LicenceLimitEr
 def _to_docplex(flat: FlatCQM, run: SampleRun) -> tuple[Any, list[Any]]:
     """The docplex model of a flattened CQM and its variables (in ``flat.labels`` order).
 
-    The run's budget is checked every :data:`BUILD_CHECK_ROWS` rows: a budget spent before solving raises
-    :class:`InfeasibleModelError` (nothing was solved).
+    The run's budget is checked every :data:`~arctic_core.solvers.miqp.BUILD_CHECK_ROWS` rows: a budget spent
+    before solving raises :class:`InfeasibleModelError` (nothing was solved).
     """
     from docplex.mp.model import Model
 
@@ -197,8 +195,7 @@ def _to_docplex(flat: FlatCQM, run: SampleRun) -> tuple[Any, list[Any]]:
 
     m.minimize(expr(flat.obj_linear, flat.obj_quadratic) + flat.obj_offset)
     for r, (label, lin, quad, s, rhs) in enumerate(flat.constraints):
-        if r % BUILD_CHECK_ROWS == 0 and run.elapsed() > run.time_limit_s:
-            raise InfeasibleModelError(no_solution_text("CPLEX", run.time_limit_s, "building the model"))
+        check_budget(run, "CPLEX", r)
         e = expr(lin, quad)
         m.add_constraint(e <= rhs if s == "<=" else (e >= rhs if s == ">=" else e == rhs), ctname=label)
     # binary products are nonconvex: let CPLEX solve to global optimality instead of refusing

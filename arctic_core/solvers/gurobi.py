@@ -7,15 +7,13 @@ from typing import Any, ClassVar
 
 from arctic_core.errors import InfeasibleModelError, LicenceLimitError
 from arctic_core.solvers.base import SampleRun, Solver, SolveResult, module_missing
-from arctic_core.solvers.miqp import FlatCQM, cqm_size, flatten_cqm, infeasible_text, no_solution_text
+from arctic_core.solvers.miqp import FlatCQM, check_budget, cqm_size, flatten_cqm, infeasible_text, no_solution_text
 
 #: Gurobi's error number for "Model too large for size-limited license".
 SIZE_LIMIT_ERRNO = 10010
 #: Probe models never need more than this: the size-limited licences stop at 2,000 (linear) and
 #: 200 (quadratic) variables, so a licence that takes 2,001 variables and constraints is a full one.
 PROBE_CAP = 2001
-#: The model build checks the budget every this many rows.
-BUILD_CHECK_ROWS = 2000
 
 
 def sample_cqm(
@@ -198,8 +196,8 @@ def licence_limit_error(n_vars: int, n_cons: int, *, quadratic: bool) -> Licence
 def _to_gurobi(flat: FlatCQM, gp: Any, run: SampleRun) -> tuple[Any, list[Any]]:
     """The gurobipy model of a flattened CQM and its variables (in ``flat.labels`` order).
 
-    The run's budget is checked every :data:`BUILD_CHECK_ROWS` rows: a budget spent before solving raises
-    :class:`InfeasibleModelError` (nothing was solved).
+    The run's budget is checked every :data:`~arctic_core.solvers.miqp.BUILD_CHECK_ROWS` rows: a budget spent
+    before solving raises :class:`InfeasibleModelError` (nothing was solved).
     """
     GRB = gp.GRB
     m = gp.Model(env=_env())
@@ -222,8 +220,7 @@ def _to_gurobi(flat: FlatCQM, gp: Any, run: SampleRun) -> tuple[Any, list[Any]]:
     m.setObjective(obj, GRB.MINIMIZE)
     sense = {"<=": GRB.LESS_EQUAL, ">=": GRB.GREATER_EQUAL, "==": GRB.EQUAL}
     for r, (label, lin, quad, s, rhs) in enumerate(flat.constraints):
-        if r % BUILD_CHECK_ROWS == 0 and run.elapsed() > run.time_limit_s:
-            raise InfeasibleModelError(no_solution_text("Gurobi", run.time_limit_s, "building the model"))
+        check_budget(run, "Gurobi", r)
         if quad:
             m.addQConstr(quad_expr(lin, quad), sense[s], rhs, name=label)
         else:

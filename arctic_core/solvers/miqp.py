@@ -3,8 +3,15 @@
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+from arctic_core.errors import InfeasibleModelError
+
+if TYPE_CHECKING:
+    from arctic_core.solvers.base import SampleRun
+
+#: A model build checks the run's budget every this many rows (gurobi, cplex; scip every 5,000).
+BUILD_CHECK_ROWS = 2000
 #: A constraint in index form: label, linear terms (i, b), quadratic terms (i, j, b), sense ("<=", ">=", "=="), rhs.
 FlatConstraint = tuple[str, list[tuple[int, float]], list[tuple[int, int, float]], str, float]
 
@@ -73,3 +80,10 @@ def infeasible_text(sdk: str, status: Any) -> str:
         f"{sdk}: the model is infeasible (status {status}): no assignment satisfies its constraints "
         f"(for a routing model: no s->g route does); check the constraints added to the model"
     )
+
+
+def check_budget(run: SampleRun, sdk: str, row: int, every: int = BUILD_CHECK_ROWS) -> None:
+    """Raise :class:`InfeasibleModelError` (nothing was solved) at every ``every``-th row of a model build once the
+    run's budget is spent."""
+    if row % every == 0 and run.elapsed() > run.time_limit_s:
+        raise InfeasibleModelError(no_solution_text(sdk, run.time_limit_s, "building the model"))
