@@ -150,14 +150,18 @@ def test_time_limit_hit_is_reported():
     P = make_problem(12, seed=5)
     res = reg.solve(P, "scip", time_limit_s=3.0, turn_flow=False)
     assert res.status == "time_limit" and not res.optimal
-    assert res.solve_seconds <= 3.0 + 1.0  # inside its budget (the target: 5 % or 1 s)
+    # the budget covers building the CQM here and the back end's solve (the target: 5 % or 1 s over)
+    assert res.build_seconds > 0
+    assert res.raw["backend_time_limit_s"] == pytest.approx(3.0 - res.build_seconds)
+    assert res.build_seconds + res.solve_seconds <= 3.0 + 1.0
     assert evaluate_route(P, res.nodes).objective >= solve_exact(P).objective_reported * (1 - 1e-9)
 
 
 @requires_scip
 def test_budget_spent_before_solving_is_clear():
     """A budget smaller than building the SDK model: a clear error, never a silent overrun."""
-    with pytest.raises(InfeasibleModelError, match=r"within 0.001 s.*building the model.*time_limit_s"):
+    match = r"building the CQM took .* of the 0.001 s budget; SCIP found no feasible solution .*time_limit_s"
+    with pytest.raises(InfeasibleModelError, match=match):
         reg.solve(make_problem(8, seed=5), "scip", time_limit_s=0.001)
 
 

@@ -8,9 +8,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from arctic_core.errors import InvalidInputError, SolverUnavailableError
+from arctic_core.errors import InfeasibleModelError, InvalidInputError, SolverUnavailableError
 from arctic_core.routing.metrics import evaluate_route
-from arctic_core.solvers.base import Solver, SolveResult
+from arctic_core.solvers.base import Solver, SolveResult, remaining_budget
 from arctic_core.solvers.cplex import CplexSolver
 from arctic_core.solvers.cqm_local import CQMLocalSolver
 from arctic_core.solvers.dwave_hybrid import DWaveHybridSolver
@@ -110,7 +110,7 @@ def solve(
     backend
         A name from :data:`SOLVERS`.
     time_limit_s
-        Wall-clock budget of the solve (> 0).
+        Wall-clock budget (> 0) of the model build here plus the back end's solve.
     model
         A prebuilt :func:`arctic_core.routing.model.build_cqm` of ``problem``; built here when None.
     pruning
@@ -133,8 +133,15 @@ def solve(
     elif model is not None and model.problem is not problem:
         msg = "`model` was built for a different problem; pass the problem it was built from"
         raise InvalidInputError(msg)
+    backend_limit = remaining_budget(time_limit_s, build_s)
     t0 = time.perf_counter()
-    res = solver.solve(problem, model=model if solver.needs_model else None, time_limit_s=time_limit_s, **opts)
+    try:
+        res = solver.solve(problem, model=model if solver.needs_model else None, time_limit_s=backend_limit, **opts)
+    except InfeasibleModelError as exc:
+        if backend_limit < time_limit_s:
+            msg = f"building the CQM took {build_s:.3g} s of the {time_limit_s:g} s budget; {exc}"
+            raise InfeasibleModelError(msg) from exc
+        raise
     wall = time.perf_counter() - t0
     if model is not None and res.sample is not None and not len(res.nodes):
         res = route_from_sample(model, res)
@@ -143,6 +150,11 @@ def solve(
     raw = dict(res.raw)
     raw["objective_evaluated"] = metrics.objective
     raw["wall_seconds"] = wall
+    if build_s:
+        raw["backend_time_limit_s"] = backend_limit
+        if build_s + backend_limit > time_limit_s:
+            notes.append(f"building the model took {build_s:.2f} s of the {time_limit_s:g} s budget; the back end "
+                         f"still had {backend_limit:.2f} s (raise --time-limit for a full search)")
     if model is not None:
         raw.setdefault("model_size", model.size.to_dict())
     if not metrics.simple:

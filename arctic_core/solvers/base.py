@@ -253,3 +253,9 @@ def relative_gap(objective: float | None, bound: float | None) -> float | None:
     if objective is None or bound is None or not np.isfinite(bound):
         return None
     return max(0.0, (objective - bound) / max(abs(objective), 1e-12))
+
+
+def remaining_budget(time_limit_s: float, spent_s: float) -> float:
+    """What is left of ``time_limit_s`` after ``spent_s`` of preparation (the budget covers both); at least
+    a tenth of the budget, up to 1 s, so a slow preparation still leaves the back end a real try."""
+    return max(time_limit_s - spent_s, min(1.0, 0.1 * time_limit_s))

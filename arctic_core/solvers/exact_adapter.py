@@ -1,4 +1,4 @@
-"""Registry adapter of the certified-optimal arc-expanded search (:mod:`arctic_core.solvers.exact`)."""
+"""Registry adapter of the exact search (:mod:`arctic_core.solvers.exact`): optimal over simple routes, certified."""
 
 from __future__ import annotations
 

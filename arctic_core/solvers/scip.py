@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import time
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -10,8 +11,8 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
 from arctic_core.errors import InfeasibleModelError
-from arctic_core.solvers.base import SampleRun, Solver, SolveResult, require_model
-from arctic_core.solvers.miqp import FlatCQM, flatten_cqm, infeasible_text, no_solution_text
+from arctic_core.solvers.base import SampleRun, Solver, SolveResult, remaining_budget, require_model
+from arctic_core.solvers.miqp import FlatCQM, check_budget, flatten_cqm, infeasible_text, no_solution_text
 
 if TYPE_CHECKING:
     from arctic_core.routing.model import RoutingModel
@@ -23,6 +24,8 @@ HEURISTICS = ("default", "aggressive", "fast", "off")
 #: its root LP is a large, degenerate network LP that the primal simplex with quick steepest-edge pricing solves
 #: 2-4x faster than the defaults, and presolve probing alone took 38 s of a 40 s run without finishing.
 ROUTING_PARAMS: dict[str, Any] = {"lp/initalgorithm": "p", "lp/pricing": "q", "propagating/probing/maxprerounds": 0}
+#: The model build checks the budget every this many rows.
+BUILD_CHECK_ROWS = 5000
 
 
 @dataclasses.dataclass(frozen=True)
@@ -151,12 +154,15 @@ class ScipSolver(Solver):
         """The routing model with its turn products as a flow over arc states (:class:`TurnFlow`: the same optimum,
         a far tighter LP) and the fewest-hops route as a warm start (``opts``: ``turn_flow=False`` /
         ``warm_start=False`` switch either off, ``heuristics=`` sets SCIP's heuristics)."""
+        t0 = time.perf_counter()
         M = require_model(self.name, model)
         use_flow = bool(opts.pop("turn_flow", True))
         use_warm = bool(opts.pop("warm_start", True))
         heur = str(opts.pop("heuristics", "default"))
         warm = fewest_hops_sample(problem, M) if use_warm else None
-        return sample_cqm(M.cqm, time_limit_s=time_limit_s, turn_flow=turn_flow(M) if use_flow else None,
+        flow = turn_flow(M) if use_flow else None
+        # the budget covers the warm start and the flow rows
+        return sample_cqm(M.cqm, time_limit_s=remaining_budget(time_limit_s, time.perf_counter() - t0), turn_flow=flow,
                           warm_start=warm, heuristics=heur, **self.pick(opts))
 
 
@@ -214,8 +220,8 @@ def fewest_hops_sample(problem: RoutingProblem, model: RoutingModel) -> dict[str
 def _to_scip(flat: FlatCQM, flow: TurnFlow | None, run: SampleRun) -> tuple[Any, list[Any], dict[str, Any]]:
     """The PySCIPOpt model of a flattened CQM, its variables (in ``flat.labels`` order) and the added ones.
 
-    Building checks the run's budget every few thousand rows and stops with :class:`InfeasibleModelError`
-    when it is spent (nothing to solve with).
+    Building checks the run's budget every :data:`BUILD_CHECK_ROWS` rows and stops with
+    :class:`InfeasibleModelError` when it is spent (nothing to solve with).
     """
     import pyscipopt as ps
 
@@ -252,8 +258,7 @@ def _to_scip(flat: FlatCQM, flow: TurnFlow | None, run: SampleRun) -> tuple[Any,
         for rows, tag in ((flow.out_rows, "yout"), (flow.in_rows, "yin")):
             for r, (lab, ps_) in enumerate(rows.items()):
                 m.addCons(ps.quicksum(ys[p] for p in ps_) == xs[idx[lab]], name=f"{tag}[{lab}]")
-                if r % 5000 == 0 and run.elapsed() > run.time_limit_s:
-                    raise InfeasibleModelError(no_solution_text("SCIP", run.time_limit_s, "building the model"))
+                check_budget(run, "SCIP", r, BUILD_CHECK_ROWS)
         extra["y"], extra["pairs"] = ys, pairs
     if quad:
         # SCIP wants a linear objective: minimise z with z >= (quadratic part), the usual epigraph
@@ -266,8 +271,7 @@ def _to_scip(flat: FlatCQM, flow: TurnFlow | None, run: SampleRun) -> tuple[Any,
     for r, (label, terms, cq, s, rhs) in enumerate(flat.constraints):
         e = expr(terms, cq)
         m.addCons(e <= rhs if s == "<=" else (e >= rhs if s == ">=" else e == rhs), name=label)
-        if r % 5000 == 0 and run.elapsed() > run.time_limit_s:
-            raise InfeasibleModelError(no_solution_text("SCIP", run.time_limit_s, "building the model"))
+        check_budget(run, "SCIP", r, BUILD_CHECK_ROWS)
     return m, xs, extra
 
 
