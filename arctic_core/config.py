@@ -8,7 +8,7 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-from arctic_core.errors import InvalidInputError
+from arctic_core.errors import InvalidInputError, lookup
 
 
 class ConcDirection(enum.Enum):
@@ -40,112 +40,53 @@ class WeightSpec:
     help: str
 
 
+# The fields of WEIGHT_SPECS but the help text (in _WEIGHT_HELP), in display order.
+_WEIGHT_TABLE: tuple[tuple[str, float, float, float, float, str, str], ...] = (
+    # name, default, low, high, step, unit, group
+    ("W_thick", 1.0, 0.0, 10.0, 0.1, "per unit penalty", "Ice"),
+    ("W_age", 0.5, 0.0, 10.0, 0.1, "per unit penalty", "Ice"),
+    ("W_conc", 0.5, 0.0, 10.0, 0.1, "per unit penalty", "Ice"),
+    ("W_snow", 0.25, 0.0, 10.0, 0.05, "per unit penalty", "Ice"),
+    ("K_safety", 10.0, 0.0, 100.0, 0.5, "cost per weighted penalty", "Ice"),
+    ("W_drift", 0.0, 0.0, 100.0, 0.5, "cost per m/s", "Ice"),
+    ("W_polaris", 10.0, 0.0, 100.0, 0.5, "cost per unit", "Ice"),
+    ("W_dist", 1.0, 0.0, 10.0, 0.05, "cost per km", "Geometry"),
+    ("W_side", 1.0, 0.0, 50.0, 0.5, "cost per unit", "Geometry"),
+    ("W_lat", 1.0, 0.0, 50.0, 0.5, "cost per unit", "Geometry"),
+    ("W_turn", 5.0, 0.0, 50.0, 0.5, "cost per unit", "Geometry"),
+    ("H", 1.0, 0.01, 20.0, 0.01, "cost per arc", "Geometry"),
+    ("W_len", 10.0, 0.0, 1000.0, 1.0, "cost per arc^2", "Length window"),
+    ("L_min", 0, 0, 5000, 1, "arcs", "Length window"),
+    ("L_max", 0, 0, 5000, 1, "arcs", "Length window"),
+    ("warn_percentile", 75.0, 1.0, 99.0, 1.0, "percentile", "Calibration"),
+)
+
+_WEIGHT_HELP: dict[str, str] = {
+    "W_thick": "Weight of the thickness penalty p_thick (0..1).",
+    "W_age": "Weight of the ice-age penalty p_age (0..1).",
+    "W_conc": "Weight of the concentration penalty p_conc (0..1).",
+    "W_snow": "Weight of the snow-depth penalty p_snow (0..1).",
+    "K_safety": "Scales the whole ice-risk term against distance.",
+    "W_drift": "Weight of ice drift against the direction of travel (m/s, >= 0). 0 = the paper's equation.",
+    "W_polaris": "With an ice class: weight of POLARIS elevated risk, max(0, -RIO)/10 of an arc's worst cell (0..1+).",
+    "W_dist": "Cost per great-circle km of an arc.",
+    "W_side": (
+        "Side deviation sigma: the arc midpoint's distance from the start-goal great circle, "
+        "as a fraction of the start-goal distance."
+    ),
+    "W_lat": "Lateral deviation lambda = 1 - cos(heading - axis heading): 0 along the axis, 2 backwards.",
+    "W_turn": "Turn penalty omega = W_turn (1 - cos theta) between consecutive arcs.",
+    "H": "Small constant added to every arc (keeps every arc cost > 0).",
+    "W_len": "Weight of the soft length window Phi_len.",
+    "L_min": "Fewest arcs before Phi_len applies (0 = no lower bound).",
+    "L_max": "Most arcs before Phi_len applies (0 = no upper bound).",
+    "warn_percentile": "Warning thresholds s_warn are this percentile of the corridor's ice-covered cells.",
+}
+
 #: Every numeric weight, its default, its slider range and its meaning. The paper
 #: gives no numbers; these defaults put one res-5 arc (~17 km) at a cost of ~20,
 #: the scale of the paper's objective per arc (1,608 / 82 nodes on `small`).
-WEIGHT_SPECS: tuple[WeightSpec, ...] = (
-    WeightSpec(
-        "W_thick", 1.0, 0.0, 10.0, 0.1, "per unit penalty", "Ice", "Weight of the thickness penalty p_thick (0..1)."
-    ),
-    WeightSpec("W_age", 0.5, 0.0, 10.0, 0.1, "per unit penalty", "Ice", "Weight of the ice-age penalty p_age (0..1)."),
-    WeightSpec(
-        "W_conc", 0.5, 0.0, 10.0, 0.1, "per unit penalty", "Ice", "Weight of the concentration penalty p_conc (0..1)."
-    ),
-    WeightSpec(
-        "W_snow", 0.25, 0.0, 10.0, 0.05, "per unit penalty", "Ice", "Weight of the snow-depth penalty p_snow (0..1)."
-    ),
-    WeightSpec(
-        "K_safety",
-        10.0,
-        0.0,
-        100.0,
-        0.5,
-        "cost per weighted penalty",
-        "Ice",
-        "Scales the whole ice-risk term against distance.",
-    ),
-    WeightSpec(
-        "W_drift",
-        0.0,
-        0.0,
-        100.0,
-        0.5,
-        "cost per m/s",
-        "Ice",
-        "Weight of ice drift against the direction of travel (m/s, >= 0). 0 = the paper's equation.",
-    ),
-    WeightSpec(
-        "W_polaris",
-        10.0,
-        0.0,
-        100.0,
-        0.5,
-        "cost per unit",
-        "Ice",
-        "With an ice class: weight of POLARIS elevated risk, max(0, -RIO)/10 of an arc's worst cell (0..1+).",
-    ),
-    WeightSpec("W_dist", 1.0, 0.0, 10.0, 0.05, "cost per km", "Geometry", "Cost per great-circle km of an arc."),
-    WeightSpec(
-        "W_side",
-        1.0,
-        0.0,
-        50.0,
-        0.5,
-        "cost per unit",
-        "Geometry",
-        "Side deviation sigma: the arc midpoint's distance from the start-goal great circle, "
-        "as a fraction of the start-goal distance.",
-    ),
-    WeightSpec(
-        "W_lat",
-        1.0,
-        0.0,
-        50.0,
-        0.5,
-        "cost per unit",
-        "Geometry",
-        "Lateral deviation lambda = 1 - cos(heading - axis heading): 0 along the axis, 2 backwards.",
-    ),
-    WeightSpec(
-        "W_turn",
-        5.0,
-        0.0,
-        50.0,
-        0.5,
-        "cost per unit",
-        "Geometry",
-        "Turn penalty omega = W_turn (1 - cos theta) between consecutive arcs.",
-    ),
-    WeightSpec(
-        "H",
-        1.0,
-        0.01,
-        20.0,
-        0.01,
-        "cost per arc",
-        "Geometry",
-        "Small constant added to every arc (keeps every arc cost > 0).",
-    ),
-    WeightSpec(
-        "W_len", 10.0, 0.0, 1000.0, 1.0, "cost per arc^2", "Length window", "Weight of the soft length window Phi_len."
-    ),
-    WeightSpec(
-        "L_min", 0, 0, 5000, 1, "arcs", "Length window", "Fewest arcs before Phi_len applies (0 = no lower bound)."
-    ),
-    WeightSpec(
-        "L_max", 0, 0, 5000, 1, "arcs", "Length window", "Most arcs before Phi_len applies (0 = no upper bound)."
-    ),
-    WeightSpec(
-        "warn_percentile",
-        75.0,
-        1.0,
-        99.0,
-        1.0,
-        "percentile",
-        "Calibration",
-        "Warning thresholds s_warn are this percentile of the corridor's ice-covered cells.",
-    ),
-)
+WEIGHT_SPECS: tuple[WeightSpec, ...] = tuple(WeightSpec(*row, help=_WEIGHT_HELP[row[0]]) for row in _WEIGHT_TABLE)
 
 _SPEC_BY_NAME = {s.name: s for s in WEIGHT_SPECS}
 
@@ -238,11 +179,7 @@ class Weights:
 
 def weight_spec(name: str) -> WeightSpec:
     """The :class:`WeightSpec` of weight ``name``."""
-    try:
-        return _SPEC_BY_NAME[name]
-    except KeyError:
-        msg = f"unknown weight {name!r}; valid names: {', '.join(_SPEC_BY_NAME)}"
-        raise InvalidInputError(msg) from None
+    return lookup(_SPEC_BY_NAME, name, "weight", "names")
 
 
 #: Paper-style route metrics parameters (SPEC.md "Metrics").

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import dataclasses
-from typing import Any
+from typing import Any, TypedDict, Unpack
 
 import numpy as np
 import numpy.typing as npt
 
 from arctic_core.errors import InvalidInputError
+from arctic_core.voyage._checks import float_array, ice_free_below, reject_first
 from arctic_core.voyage.ice_classes import (
     ELEVATED_RISK_SPEED_LIMIT_KN,
     FIRST_YEAR_EDGES_M,
@@ -47,44 +48,25 @@ __all__ = [
 ]
 
 
-def _float_array(value: npt.ArrayLike, name: str) -> np.ndarray:
-    """``value`` as a float64 array, or an InvalidInputError naming ``name``."""
-    try:
-        return np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        msg = f"{name} must be numbers (a scalar or an array of floats); got {value!r}: {exc}"
-        raise InvalidInputError(msg) from exc
-
-
 def _check_non_negative(arr: np.ndarray, name: str, unit: str) -> None:
-    bad = arr < 0
-    if np.any(bad):
-        first = int(np.flatnonzero(bad.ravel())[0])
-        msg = (
-            f"{name} must be >= 0 {unit} (NaN means no data); got {arr.ravel()[first]!r} at flat index {first}. "
-            f"Clip small negative interpolation artefacts with np.clip({name}, 0, None)."
-        )
-        raise InvalidInputError(msg)
+    hint = f" Clip small negative interpolation artefacts with np.clip({name}, 0, None)."
+    reject_first(arr, arr < 0, f"{name} must be >= 0 {unit}", hint)
 
 
 def _check_conc(conc: np.ndarray) -> None:
-    bad = (conc < 0) | (conc > 1)
-    if np.any(bad):
-        first = int(np.flatnonzero(bad.ravel())[0])
-        msg = (
-            f"conc_frac must be a fraction in [0, 1] (NaN means no data); got {conc.ravel()[first]!r} at flat "
-            f"index {first}."
-        )
-        if np.nanmax(conc) > 1:
-            msg += " Values above 1 look like percent: divide by 100."
-        raise InvalidInputError(msg)
+    reject_first(conc, (conc < 0) | (conc > 1), "conc_frac must be a fraction in [0, 1]", percent_hint=True)
 
 
 def _check_ice_free_below(value: float) -> float:
-    if isinstance(value, bool) or not (isinstance(value, int | float) and 0 < value <= 1):
-        msg = f"ice_free_below_frac must be a fraction in (0, 1]; got {value!r}. The default is {ICE_FREE_CONC_FRAC}."
-        raise InvalidInputError(msg)
-    return float(value)
+    return ice_free_below(value, f" The default is {ICE_FREE_CONC_FRAC}.")
+
+
+class _Options(TypedDict, total=False):
+    """Keyword options of :func:`rio` and :func:`assess_cells` (documented, with defaults, in :func:`rio`)."""
+
+    thickness_is_cell_mean: bool
+    round_tenths: bool
+    ice_free_below_frac: float
 
 
 def ice_type(thickness_m: npt.ArrayLike, age_yr: npt.ArrayLike | None = None) -> np.ndarray:
@@ -117,11 +99,11 @@ def ice_type(thickness_m: npt.ArrayLike, age_yr: npt.ArrayLike | None = None) ->
     InvalidInputError
         If a thickness or an age is negative or not numeric.
     """
-    h = _float_array(thickness_m, "thickness_m")
+    h = float_array(thickness_m, "thickness_m")
     _check_non_negative(h, "thickness_m", "m")
     types = 1 + np.searchsorted(FIRST_YEAR_EDGES_M, h, side="right")
     if age_yr is not None:
-        age = _float_array(age_yr, "age_yr")
+        age = float_array(age_yr, "age_yr")
         _check_non_negative(age, "age_yr", "years")
         h, age = np.broadcast_arrays(h, age)
         types = np.broadcast_to(types, h.shape)
@@ -201,8 +183,8 @@ def ice_covered_thickness_m(
     InvalidInputError
         If a thickness is negative or a concentration is outside [0, 1].
     """
-    h = _float_array(thickness_m, "thickness_m")
-    c = _float_array(conc_frac, "conc_frac")
+    h = float_array(thickness_m, "thickness_m")
+    c = float_array(conc_frac, "conc_frac")
     _check_non_negative(h, "thickness_m", "m")
     _check_conc(c)
     floor = _check_ice_free_below(ice_free_below_frac)
@@ -226,13 +208,13 @@ def _classify(
     age_yr: npt.ArrayLike | None,
     ice_class: IceClass | str,
     *,
-    thickness_is_cell_mean: bool,
-    round_tenths: bool,
-    ice_free_below_frac: float,
+    thickness_is_cell_mean: bool = True,
+    round_tenths: bool = False,
+    ice_free_below_frac: float = ICE_FREE_CONC_FRAC,
 ) -> _Classified:
     cls = IceClass.parse(ice_class)
-    c = _float_array(conc_frac, "conc_frac")
-    h = _float_array(thickness_m, "thickness_m")
+    c = float_array(conc_frac, "conc_frac")
+    h = float_array(thickness_m, "thickness_m")
     _check_conc(c)
     _check_non_negative(h, "thickness_m", "m")
     floor = _check_ice_free_below(ice_free_below_frac)
@@ -261,10 +243,7 @@ def rio(
     thickness_m: npt.ArrayLike,
     age_yr: npt.ArrayLike | None,
     ice_class: IceClass | str,
-    *,
-    thickness_is_cell_mean: bool = True,
-    round_tenths: bool = False,
-    ice_free_below_frac: float = ICE_FREE_CONC_FRAC,
+    **options: Unpack[_Options],
 ) -> np.ndarray:
     """Risk Index Outcome of each cell for one ship class, single-category ice.
 
@@ -289,12 +268,12 @@ def rio(
         Ice age, years; None / NaN = unknown (thickness-only typing, see :func:`ice_type`).
     ice_class : IceClass or str
         The ship's class.
-    thickness_is_cell_mean : bool
+    thickness_is_cell_mean : bool, keyword only, default True
         True if ``thickness_m`` is the grid-cell mean (volume per cell area); False if it is the floe
         thickness already.
-    round_tenths : bool
+    round_tenths : bool, keyword only, default False
         Round the concentration to whole tenths before weighting.
-    ice_free_below_frac : float
+    ice_free_below_frac : float, keyword only, default :data:`ICE_FREE_CONC_FRAC`
         Concentration below which a cell is open water, in (0, 1].
 
     Returns
@@ -308,15 +287,7 @@ def rio(
     InvalidInputError
         For an unknown class, a concentration outside [0, 1], a negative thickness or age.
     """
-    return _classify(
-        conc_frac,
-        thickness_m,
-        age_yr,
-        ice_class,
-        thickness_is_cell_mean=thickness_is_cell_mean,
-        round_tenths=round_tenths,
-        ice_free_below_frac=ice_free_below_frac,
-    ).rio
+    return _classify(conc_frac, thickness_m, age_yr, ice_class, **options).rio
 
 
 def operating_level(rio_values: npt.ArrayLike, ice_class: IceClass | str) -> np.ndarray:
@@ -340,7 +311,7 @@ def operating_level(rio_values: npt.ArrayLike, ice_class: IceClass | str) -> np.
         :class:`OperatingLevel` codes, shape of ``rio_values``.
     """
     cls = IceClass.parse(ice_class)
-    r = _float_array(rio_values, "rio_values")
+    r = float_array(rio_values, "rio_values")
     elevated = OperatingLevel.ELEVATED if cls.is_polar else OperatingLevel.SPECIAL
     level = np.where(
         r >= 0, OperatingLevel.NORMAL, np.where(r >= RIO_ELEVATED_FLOOR, elevated, OperatingLevel.SPECIAL)
@@ -462,10 +433,7 @@ def assess_cells(
     thickness_m: npt.ArrayLike,
     age_yr: npt.ArrayLike | None,
     ice_class: IceClass | str,
-    *,
-    thickness_is_cell_mean: bool = True,
-    round_tenths: bool = False,
-    ice_free_below_frac: float = ICE_FREE_CONC_FRAC,
+    **options: Unpack[_Options],
 ) -> PolarisCells:
     """Full POLARIS assessment of each cell: ice type, RIO, operation level and speed limit.
 
@@ -476,15 +444,7 @@ def assess_cells(
     PolarisCells
     """
     cls = IceClass.parse(ice_class)
-    classified = _classify(
-        conc_frac,
-        thickness_m,
-        age_yr,
-        cls,
-        thickness_is_cell_mean=thickness_is_cell_mean,
-        round_tenths=round_tenths,
-        ice_free_below_frac=ice_free_below_frac,
-    )
+    classified = _classify(conc_frac, thickness_m, age_yr, cls, **options)
     level = operating_level(classified.rio, cls)
     return PolarisCells(
         ice_class=cls,

@@ -9,72 +9,57 @@ from typing import Final
 
 from arctic_core._paths import assets_dir
 from arctic_core.errors import InvalidInputError
-from arctic_core.voyage.ice_classes import IceClass
-from arctic_core.voyage.vessel import FuelType, Vessel
+from arctic_core.voyage.vessel import Vessel
 
 #: Folder of the sample vessel TOML files shipped with the package (``example.toml`` documents every key).
 VESSEL_ASSETS_DIR: Final[Path] = assets_dir() / "vessels"
 
 
+#: Fields set by the columns of :data:`_PROFILE_TABLE`, in order; None in a row = the :class:`Vessel` default.
+_PROFILE_COLUMNS: Final[tuple[str, ...]] = (
+    "name",
+    "ice_class",
+    "open_water_speed_kn",
+    "design_max_thickness_m",
+    "speed_at_max_thickness_kn",
+    "max_conc_frac",
+    "fuel_type",
+    "hotel_fuel_t_per_day",
+    "propulsion_fuel_t_per_day",
+    "ice_fuel_factor",
+    "ice_min_load_frac",
+)
+
+#: The built-in profiles, one row each (columns: :data:`_PROFILE_COLUMNS`; classes and fuels by name, as in a
+#: TOML profile; descriptions in :data:`_DESCRIPTIONS`). Every number is an illustrative round figure, not
+#: trial or class data.
+_PROFILE_TABLE: Final[dict[str, tuple[str | float | None, ...]]] = {
+    # key: name, class, v_ow kn, h_max m, v(h_max) kn, max conc, fuel, hotel t/d, propulsion t/d, k_ice, L_min
+    "arc7-lng": ("Arc7 LNG carrier (Yamal LNG type)", "PC3", 19.5, 2.1, 2.0, None, "LNG", 12.0, 120.0, 2.0, 0.8),
+    "ia-super-bulk": ("IA Super bulk carrier", "IA Super", 14.0, 0.8, 2.0, None, "HFO", 2.5, 30.0, 1.8, 0.5),
+    "pc5-research": ("PC5 research vessel", "PC5", 15.0, 1.2, 3.0, None, "MGO", 6.0, 30.0, 2.0, 0.6),
+    "open-water": ("Not ice-strengthened cargo ship", "none", 14.0, 0.1, 4.0, 0.3, "HFO", 2.0, 22.0, None, None),
+}
+
+_DESCRIPTIONS: Final[dict[str, str]] = {
+    "arc7-lng": (
+        "Illustrative. Russian Arc7 is commonly equated to PC3 (no official equivalence). "
+        "~19.5 kn open water and ~2.1 m level ice at ~2 kn as publicised for the Yamal LNG carriers; "
+        "fuel figures are round guesses for a ~45 MW LNG-fuelled ship."
+    ),
+    "ia-super-bulk": "Illustrative Finnish-Swedish IA Super bulk carrier; numbers are round guesses.",
+    "pc5-research": "Illustrative PC5 research ship (~1.2 m level ice at ~3 kn); numbers are round guesses.",
+    "open-water": "Illustrative open-water ship: only thin new ice in open drift; numbers are round guesses.",
+}
+
+
 def _builtin_profiles() -> dict[str, Vessel]:
-    """The built-in profiles. Every number is an illustrative round figure, not trial or class data."""
-    return {
-        "arc7-lng": Vessel(
-            name="Arc7 LNG carrier (Yamal LNG type)",
-            ice_class=IceClass.PC3,
-            open_water_speed_kn=19.5,
-            design_max_thickness_m=2.1,
-            speed_at_max_thickness_kn=2.0,
-            fuel_type=FuelType.LNG,
-            hotel_fuel_t_per_day=12.0,
-            propulsion_fuel_t_per_day=120.0,
-            ice_fuel_factor=2.0,
-            ice_min_load_frac=0.8,
-            description=(
-                "Illustrative. Russian Arc7 is commonly equated to PC3 (no official equivalence). "
-                "~19.5 kn open water and ~2.1 m level ice at ~2 kn as publicised for the Yamal LNG carriers; "
-                "fuel figures are round guesses for a ~45 MW LNG-fuelled ship."
-            ),
-        ),
-        "ia-super-bulk": Vessel(
-            name="IA Super bulk carrier",
-            ice_class=IceClass.IA_SUPER,
-            open_water_speed_kn=14.0,
-            design_max_thickness_m=0.8,
-            speed_at_max_thickness_kn=2.0,
-            fuel_type=FuelType.HFO,
-            hotel_fuel_t_per_day=2.5,
-            propulsion_fuel_t_per_day=30.0,
-            ice_fuel_factor=1.8,
-            ice_min_load_frac=0.5,
-            description="Illustrative Finnish-Swedish IA Super bulk carrier; numbers are round guesses.",
-        ),
-        "pc5-research": Vessel(
-            name="PC5 research vessel",
-            ice_class=IceClass.PC5,
-            open_water_speed_kn=15.0,
-            design_max_thickness_m=1.2,
-            speed_at_max_thickness_kn=3.0,
-            fuel_type=FuelType.MGO,
-            hotel_fuel_t_per_day=6.0,
-            propulsion_fuel_t_per_day=30.0,
-            ice_fuel_factor=2.0,
-            ice_min_load_frac=0.6,
-            description="Illustrative PC5 research ship (~1.2 m level ice at ~3 kn); numbers are round guesses.",
-        ),
-        "open-water": Vessel(
-            name="Not ice-strengthened cargo ship",
-            ice_class=IceClass.NONE,
-            open_water_speed_kn=14.0,
-            design_max_thickness_m=0.1,
-            speed_at_max_thickness_kn=4.0,
-            max_conc_frac=0.3,
-            fuel_type=FuelType.HFO,
-            hotel_fuel_t_per_day=2.0,
-            propulsion_fuel_t_per_day=22.0,
-            description="Illustrative open-water ship: only thin new ice in open drift; numbers are round guesses.",
-        ),
-    }
+    """The built-in profiles, built from :data:`_PROFILE_TABLE` and :data:`_DESCRIPTIONS`."""
+    profiles = {}
+    for key, row in _PROFILE_TABLE.items():
+        fields = {col: value for col, value in zip(_PROFILE_COLUMNS, row, strict=True) if value is not None}
+        profiles[key] = Vessel(**fields, description=_DESCRIPTIONS[key])
+    return profiles
 
 
 _BUILTINS: Final[dict[str, Vessel]] = _builtin_profiles()

@@ -6,16 +6,16 @@ import dataclasses
 import enum
 import math
 from collections.abc import Mapping
-from typing import Any, Final
+from typing import Any, Final, TypedDict, Unpack
 
 import numpy as np
 import numpy.typing as npt
 
 from arctic_core.errors import InvalidInputError
+from arctic_core.voyage._checks import float_array, ice_free_below, reject_first
 from arctic_core.voyage.polaris import ICE_FREE_CONC_FRAC, IceClass, PolarisCells, assess_cells
 
 __all__ = ["FuelType", "Vessel"]
-
 
 
 class FuelType(enum.Enum):
@@ -30,13 +30,7 @@ class FuelType(enum.Enum):
     @property
     def label(self) -> str:
         """Human-readable label for the UI."""
-        return {
-            FuelType.HFO: "Heavy fuel oil (HFO)",
-            FuelType.LFO: "Light fuel oil (LFO)",
-            FuelType.MDO: "Marine diesel oil (MDO)",
-            FuelType.MGO: "Marine gas oil (MGO)",
-            FuelType.LNG: "Liquefied natural gas (LNG)",
-        }[self]
+        return _FUELS[self][0]
 
     @property
     def co2_t_per_t_fuel(self) -> float:
@@ -45,7 +39,7 @@ class FuelType(enum.Enum):
         Diesel/gas oil (MDO, MGO) 3.206, LFO 3.151, HFO 3.114, LNG 2.750. The LNG factor covers the
         combustion of the fuel only: methane slip, pilot fuel and upstream emissions are not included.
         """
-        return _CO2_FACTORS[self]
+        return _FUELS[self][1]
 
     @classmethod
     def parse(cls, text: str | FuelType) -> FuelType:
@@ -67,12 +61,13 @@ class FuelType(enum.Enum):
             raise InvalidInputError(msg) from None
 
 
-_CO2_FACTORS: Final[dict[FuelType, float]] = {
-    FuelType.HFO: 3.114,
-    FuelType.LFO: 3.151,
-    FuelType.MDO: 3.206,
-    FuelType.MGO: 3.206,
-    FuelType.LNG: 2.750,
+#: Per fuel: (UI label, carbon factor C_F in t CO2 per t fuel).
+_FUELS: Final[dict[FuelType, tuple[str, float]]] = {
+    FuelType.HFO: ("Heavy fuel oil (HFO)", 3.114),
+    FuelType.LFO: ("Light fuel oil (LFO)", 3.151),
+    FuelType.MDO: ("Marine diesel oil (MDO)", 3.206),
+    FuelType.MGO: ("Marine gas oil (MGO)", 3.206),
+    FuelType.LNG: ("Liquefied natural gas (LNG)", 2.750),
 }
 
 
@@ -113,27 +108,20 @@ _RANGES: Final[dict[str, _Range]] = {
 }
 
 
-def _float_array(value: npt.ArrayLike, name: str) -> np.ndarray:
-    try:
-        return np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        msg = f"{name} must be numbers (a scalar or an array of floats); got {value!r}: {exc}"
-        raise InvalidInputError(msg) from exc
+def _between(value: npt.ArrayLike, name: str, low: float, high: float, unit: str) -> np.ndarray:
+    """``value`` as a float64 array; InvalidInputError if not numeric or a non-NaN element is outside [low, high]."""
+    arr = float_array(value, name)
+    unit_text = f" {unit}" if unit else ""
+    rule = f"{name} must lie in [{low:g}, {high:g}]{unit_text}"
+    reject_first(arr, (arr < low) | (arr > high), rule, percent_hint=name.endswith("_frac"))
+    return arr
 
 
-def _check_between(arr: np.ndarray, name: str, low: float, high: float, unit: str) -> None:
-    """Raise if a non-NaN element of ``arr`` lies outside [low, high]."""
-    bad = (arr < low) | (arr > high)
-    if np.any(bad):
-        first = int(np.flatnonzero(bad.ravel())[0])
-        unit_text = f" {unit}" if unit else ""
-        msg = (
-            f"{name} must lie in [{low:g}, {high:g}]{unit_text} (NaN means no data); got {arr.ravel()[first]!r} "
-            f"at flat index {first}."
-        )
-        if name.endswith("_frac") and np.nanmax(arr) > 1:
-            msg += " Values above 1 look like percent: divide by 100."
-        raise InvalidInputError(msg)
+class _SpeedOptions(TypedDict, total=False):
+    """Keyword options of :meth:`Vessel.speed_kn`, passed on by :meth:`Vessel.speed_kn_capped`."""
+
+    thickness_is_cell_mean: bool
+    ice_free_below_frac: float
 
 
 @dataclasses.dataclass(frozen=True, slots=True, kw_only=True)
@@ -286,17 +274,11 @@ class Vessel:
         InvalidInputError
             For a negative thickness or a concentration outside [0, 1].
         """
-        h = _float_array(thickness_m, "thickness_m")
-        c = _float_array(conc_frac, "conc_frac")
-        _check_between(h, "thickness_m", 0.0, math.inf, "m")
-        _check_between(c, "conc_frac", 0.0, 1.0, "")
-        if isinstance(ice_free_below_frac, bool) or not (
-            isinstance(ice_free_below_frac, int | float) and 0 < ice_free_below_frac <= 1
-        ):
-            msg = f"ice_free_below_frac must be a fraction in (0, 1]; got {ice_free_below_frac!r}."
-            raise InvalidInputError(msg)
+        h = _between(thickness_m, "thickness_m", 0.0, math.inf, "m")
+        c = _between(conc_frac, "conc_frac", 0.0, 1.0, "")
+        floor = ice_free_below(ice_free_below_frac)
         h, c = np.broadcast_arrays(h, c)
-        ice_free = c < ice_free_below_frac
+        ice_free = c < floor
         h_eq = h if thickness_is_cell_mean else c * h
         h_eq = np.where(ice_free, 0.0, h_eq)
         ratio = h_eq / self.design_max_thickness_m
@@ -315,16 +297,14 @@ class Vessel:
         thickness_m: npt.ArrayLike,
         conc_frac: npt.ArrayLike,
         polaris_limit_kn: npt.ArrayLike,
-        *,
-        thickness_is_cell_mean: bool = True,
-        ice_free_below_frac: float = ICE_FREE_CONC_FRAC,
+        **options: Unpack[_SpeedOptions],
     ) -> np.ndarray:
         """Attainable speed capped by the POLARIS speed limit: ``min(speed_kn(...), polaris_limit_kn)``.
 
         Parameters
         ----------
         thickness_m, conc_frac, thickness_is_cell_mean, ice_free_below_frac
-            As in :meth:`speed_kn`.
+            As in :meth:`speed_kn` (the last two keyword only, with its defaults).
         polaris_limit_kn : array_like
             Per-cell limit, kn, >= 0 (``inf`` = none, 0 = closed), e.g.
             :attr:`PolarisCells.speed_limit_kn`.
@@ -334,15 +314,8 @@ class Vessel:
         numpy.ndarray of float64
             Speed, kn; NaN propagates from either side.
         """
-        limit = _float_array(polaris_limit_kn, "polaris_limit_kn")
-        _check_between(limit, "polaris_limit_kn", 0.0, math.inf, "kn")
-        speed = self.speed_kn(
-            thickness_m,
-            conc_frac,
-            thickness_is_cell_mean=thickness_is_cell_mean,
-            ice_free_below_frac=ice_free_below_frac,
-        )
-        return np.minimum(speed, limit)
+        limit = _between(polaris_limit_kn, "polaris_limit_kn", 0.0, math.inf, "kn")
+        return np.minimum(self.speed_kn(thickness_m, conc_frac, **options), limit)
 
     def assess_polaris(
         self,
@@ -373,10 +346,8 @@ class Vessel:
         numpy.ndarray of float64
             Fuel, t/day; non-decreasing in speed and in ``in_ice_frac``.
         """
-        v = _float_array(speed_kn, "speed_kn")
-        f = _float_array(in_ice_frac, "in_ice_frac")
-        _check_between(v, "speed_kn", 0.0, math.inf, "kn")
-        _check_between(f, "in_ice_frac", 0.0, 1.0, "")
+        v = _between(speed_kn, "speed_kn", 0.0, math.inf, "kn")
+        f = _between(in_ice_frac, "in_ice_frac", 0.0, 1.0, "")
         cube = (v / self.design_speed_kn) ** 3
         ice_load = np.maximum(self.ice_fuel_factor * cube, self.ice_min_load_frac)
         load = (1.0 - f) * cube + f * ice_load
@@ -397,8 +368,7 @@ class Vessel:
         numpy.ndarray of float64
             Fuel, t.
         """
-        t = _float_array(hours, "hours")
-        _check_between(t, "hours", 0.0, math.inf, "h")
+        t = _between(hours, "hours", 0.0, math.inf, "h")
         return self.fuel_t_per_day(speed_kn, in_ice_frac) * t / 24.0
 
     def co2_t(self, fuel_t: npt.ArrayLike) -> np.ndarray:
@@ -414,8 +384,7 @@ class Vessel:
         numpy.ndarray of float64
             CO2, t.
         """
-        m = _float_array(fuel_t, "fuel_t")
-        _check_between(m, "fuel_t", 0.0, math.inf, "t")
+        m = _between(fuel_t, "fuel_t", 0.0, math.inf, "t")
         return m * self.fuel_type.co2_t_per_t_fuel
 
     # ------------------------------------------------------------------ I/O
