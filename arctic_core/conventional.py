@@ -136,18 +136,6 @@ def _snap(point: tuple[float, float]) -> tuple[int, float]:
     return node, float(geo.haversine_km(point[0], point[1], net.lat[node], net.lng[node]))
 
 
-def _check_point(p: Any, name: str) -> tuple[float, float]:
-    try:
-        lat, lng = (float(x) for x in p)
-    except (TypeError, ValueError):
-        msg = f"`{name}` must be a (lat, lon) pair in degrees, got {p!r}"
-        raise InvalidInputError(msg) from None
-    if not (math.isfinite(lat) and math.isfinite(lng) and -90 <= lat <= 90):
-        msg = f"`{name}` ({lat}, {lng}) is not a valid latitude/longitude"
-        raise InvalidInputError(msg)
-    return lat, float(geo.wrap_lng(lng))
-
-
 def _path(pred: np.ndarray, goal: int) -> list[int]:
     out = [goal]
     while pred[out[-1]] >= 0:
@@ -229,7 +217,9 @@ def conventional_route(start: Any, goal: Any, vessel: str | Vessel | None = None
     ``km``, ``hours``, ``days``, ``speed_kn``, ``fuel_t``, ``co2_t``, ``passages``, ``excluded``,
     ``snap_km``, ``alternatives``, ``lat``/``lng`` (the path) and ``source``.
     """
-    a, b = _check_point(start, "start"), _check_point(goal, "goal")
+    from arctic_core.pipeline import validate_latlng  # the pipeline's own point check (lazy: a heavy module)
+
+    a, b = validate_latlng(start, "start"), validate_latlng(goal, "goal")
     v = _vessel(vessel)
     blocked = frozenset(EXCLUDED)
     base: dict[str, Any] = {"available": False, "vessel": v.name, "excluded": [PASSAGE_NAMES[k] for k in EXCLUDED],

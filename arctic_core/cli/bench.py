@@ -7,12 +7,10 @@ folder must be a writable folder, budgets and counts positive, back ends and pre
 from __future__ import annotations
 
 import argparse
-import contextlib
 import math
-import os
-import tempfile
 from pathlib import Path
 
+from arctic_core.cli.common import check_can_create_files
 from arctic_core.errors import InvalidInputError
 from arctic_core.experiments import cli as suite
 
@@ -29,15 +27,7 @@ def _check_results_dir(value: str | None) -> None:
     if not probe_in.is_dir():
         msg = f"--results {value!r}: {str(probe_in)!r} is a file, not a folder; give a folder for the results"
         raise InvalidInputError(msg)
-    try:
-        fd, probe = tempfile.mkstemp(dir=probe_in, prefix=".arctic-route-", suffix=".probe")
-    except OSError as exc:
-        msg = (f"--results {value!r}: cannot create files in {str(probe_in)!r} ({exc.strerror or exc}); "
-               "choose a writable folder")
-        raise InvalidInputError(msg) from None
-    os.close(fd)
-    with contextlib.suppress(OSError):
-        os.unlink(probe)
+    check_can_create_files(probe_in, f"--results {value!r}", prefix=".arctic-route-")
 
 
 def _check_numbers(args: argparse.Namespace) -> None:

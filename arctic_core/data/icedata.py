@@ -31,8 +31,6 @@ log = logging.getLogger(__name__)
 #: The NetCDF engine used for every read (named explicitly, STYLE.md section 2).
 ENGINE = "netcdf4"
 
-#: Canonical variable names, in the order every later stage uses.
-
 #: CMEMS GLOBAL_ANALYSISFORECAST_PHY_001_024 name -> canonical name.
 CMEMS_TO_CANONICAL: dict[str, str] = {
     "sithick": "thickness_m",

@@ -15,11 +15,8 @@ exercised by :func:`make_ice_dataset` (``nan_frac``) and by the real sample file
 
 from __future__ import annotations
 
-import contextlib
 import datetime as dt
 import logging
-import os
-import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -28,7 +25,7 @@ import numpy.typing as npt
 
 from arctic_core._paths import cache_dir
 from arctic_core._types import FloatArray
-from arctic_core.errors import InvalidInputError
+from arctic_core.errors import InvalidInputError, require_choice
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -282,27 +279,19 @@ def write_default_scenario(path: str | Path | None = None, *, days: int = 5, gri
     target = Path(path) if path is not None else default_scenario_path(days=days, grid_deg=grid_deg, seed=seed)
     if path is None and target.is_file() and target.stat().st_size > 0:
         return target
-    from arctic_core.io.atomic import _new_file_mode
+    from arctic_core.io.atomic import replacing
 
     ds = make_default_scenario(days=days, grid_deg=grid_deg, seed=seed)
     where = "--out" if path is not None else f"the scenario cache ({DEFAULT_CACHE_HINT})"
-    tmp: str | None = None
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-        os.close(fd)
-        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4")
-        os.chmod(tmp, _new_file_mode())  # mkstemp's 0o600 -> the usual 0o666 less the umask
-        os.replace(tmp, target)
-        tmp = None
+        with replacing(target) as fh:  # a new file's usual mode (0o666 less the umask), not mkstemp's 0o600
+            fh.close()  # netCDF4 writes the file by name
+            ds.to_netcdf(fh.name, engine="netcdf4", format="NETCDF4")
     except (OSError, RuntimeError) as exc:  # netCDF4 reports some write failures as RuntimeError
         reason = getattr(exc, "strerror", None) or str(exc) or type(exc).__name__
         msg = f"{where} {str(target)!r}: cannot write the file ({reason}); choose a writable folder with free space"
         raise InvalidInputError(msg) from None
-    finally:
-        if tmp is not None:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
     log.info("wrote default scenario %s", target)
     return target
 
@@ -343,9 +332,7 @@ def make_ice_dataset(seed: int, shape: tuple[int, int], pattern: str, *,
     nan_frac
         Fraction of grid points set to NaN (the same points every day), like land.
     """
-    if pattern not in PATTERNS:
-        msg = f"unknown pattern {pattern!r}; valid patterns: {', '.join(PATTERNS)}"
-        raise InvalidInputError(msg)
+    require_choice(pattern, PATTERNS, "pattern", "patterns")
     n_lat, n_lng = (int(s) for s in shape)
     if n_lat < 2 or n_lng < 2:
         msg = f"`shape` must be at least (2, 2), got {shape!r}"

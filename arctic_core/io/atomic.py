@@ -6,11 +6,13 @@ import contextlib
 import os
 import stat
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
+from typing import IO
 
 from arctic_core.errors import InvalidInputError
 
-__all__ = ["atomic_write_bytes", "atomic_write_text"]
+__all__ = ["atomic_write_bytes", "atomic_write_text", "replacing"]
 
 _DEFAULT_MODE = 0o644
 
@@ -58,6 +60,33 @@ def _fsync_directory(directory: Path) -> None:
         os.close(fd)
 
 
+@contextlib.contextmanager
+def replacing(target: Path, mode: int | None = None) -> Iterator[IO[bytes]]:
+    """A new temporary file beside ``target``, open for binary writing, that replaces ``target`` after the block.
+
+    When the block ends normally the file is closed, gets the permission bits ``mode`` (None: those
+    of a new file, 0o666 less the umask) and is renamed over ``target`` with :func:`os.replace`; on
+    any exception, interrupts included, it is removed and ``target`` is left as it was. Errors are
+    not translated: the caller words them. A block that writes by name (``fh.name``) closes
+    ``fh`` first.
+    """
+    tmp: str | None = None
+    try:
+        with tempfile.NamedTemporaryFile(
+            mode="wb", dir=target.parent, prefix=f".{target.name}.", suffix=".tmp", delete=False
+        ) as fh:
+            tmp = fh.name
+            yield fh
+        os.chmod(tmp, _new_file_mode() if mode is None else mode)
+        os.replace(tmp, target)
+        tmp = None
+    finally:
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+    _fsync_directory(target.parent)
+
+
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     """Write ``data`` to ``path`` so that readers see either the old file or the whole new one.
 
@@ -88,35 +117,23 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     target = Path(path)
     _check_target(target)
     try:
-        mode = stat.S_IMODE(target.stat().st_mode) if target.is_file() else _new_file_mode()
+        mode = stat.S_IMODE(target.stat().st_mode) if target.is_file() else None
     except OSError:
-        mode = _new_file_mode()
-    tmp_name: str | None = None
+        mode = None
     try:
-        with tempfile.NamedTemporaryFile(
-            mode="wb", dir=target.parent, prefix=f".{target.name}.", suffix=".tmp", delete=False
-        ) as fh:
-            tmp_name = fh.name
+        with replacing(target, mode) as fh:
             fh.write(data)
             fh.flush()
             os.fsync(fh.fileno())
-        os.chmod(tmp_name, mode)
-        os.replace(tmp_name, target)
-        tmp_name = None
     except OSError as exc:
         reason = exc.strerror or str(exc)
         msg = f"{target}: cannot write the file ({reason}); check that the folder is writable and the disk not full"
         raise InvalidInputError(msg) from exc
-    finally:
-        if tmp_name is not None:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp_name)
-    _fsync_directory(target.parent)
     return target
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str, *, encoding: str = "utf-8") -> Path:
-    """Write ``text`` to ``path`` atomically (see :func:`atomic_write_bytes`).
+    """Encode ``text`` and write it with :func:`atomic_write_bytes` (its guarantees, result and errors).
 
     Parameters
     ----------
@@ -130,12 +147,12 @@ def atomic_write_text(path: str | os.PathLike[str], text: str, *, encoding: str 
     Returns
     -------
     pathlib.Path
-        ``path`` as a Path.
+        What :func:`atomic_write_bytes` returns: ``path`` as a Path.
 
     Raises
     ------
     InvalidInputError
-        As :func:`atomic_write_bytes`, and when ``text`` cannot be encoded in ``encoding``.
+        When ``text`` cannot be encoded in ``encoding``, and as :func:`atomic_write_bytes`.
     """
     try:
         data = text.encode(encoding)

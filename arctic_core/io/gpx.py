@@ -2,27 +2,21 @@
 
 from __future__ import annotations
 
+import functools
 import xml.etree.ElementTree as ET
 
-from arctic_core.errors import InvalidInputError
 from arctic_core.io.route_xml import (
+    add_leg_data,
     add_properties,
     ext,
-    parse_xml,
+    parse_root,
+    position,
+    read_leg,
+    read_position,
     read_properties,
-    split_tag,
     xml_bytes,
 )
-from arctic_core.io.waypoints import (
-    MANUFACTURER,
-    PlannedRoute,
-    Waypoint,
-    format_decimal,
-    format_utc,
-    parse_number,
-    parse_utc,
-    required_number,
-)
+from arctic_core.io.waypoints import MANUFACTURER, PlannedRoute, Waypoint, format_utc, parse_utc
 
 __all__ = ["GPX_NAMESPACE", "gpx_bytes", "parse_gpx"]
 
@@ -45,12 +39,12 @@ def gpx_bytes(route: PlannedRoute) -> bytes:
     Parameters
     ----------
     route : PlannedRoute
-        The route.
+        The route; each waypoint becomes one ``rtept``.
 
     Returns
     -------
     bytes
-        UTF-8 XML.
+        UTF-8 XML with a declaration, GPX 1.1 as the default namespace.
     """
     root = ET.Element(_q("gpx"), {"version": "1.1", "creator": MANUFACTURER})
     ET.SubElement(ET.SubElement(root, _q("metadata")), _q("name")).text = route.name
@@ -62,20 +56,11 @@ def gpx_bytes(route: PlannedRoute) -> bytes:
             ET.SubElement(holder, ext("route"), {"vesselName": route.vessel_name})
         add_properties(holder, route.meta)
     for wp in route.waypoints:
-        pt = ET.SubElement(rte, _q("rtept"), {"lat": format_decimal(wp.lat, 9), "lon": format_decimal(wp.lng, 9)})
+        pt = ET.SubElement(rte, _q("rtept"), position(wp))
         if wp.eta is not None:
             ET.SubElement(pt, _q("time")).text = format_utc(wp.eta)
         ET.SubElement(pt, _q("name")).text = wp.name
-        leg = {
-            key: format_decimal(value, 6)
-            for key, value in (("speedKn", wp.speed_kn), ("lengthKm", wp.leg_km), ("rio", wp.rio))
-            if value is not None
-        }
-        if leg or wp.extra:
-            holder = ET.SubElement(pt, _q("extensions"))
-            if leg:
-                ET.SubElement(holder, ext("leg"), leg)
-            add_properties(holder, wp.extra)
+        add_leg_data(functools.partial(ET.SubElement, pt, _q("extensions")), wp, speed=True)
     return xml_bytes(root, GPX_NAMESPACE)
 
 
@@ -89,21 +74,12 @@ def _text(el: ET.Element, local: str, ns: str) -> str | None:
 def _point(el: ET.Element, k: int, ns: str) -> Waypoint:
     name = _text(el, "name", ns) or f"WP{k + 1}"
     label = f"point {k + 1} ({name!r})"
-    lat = required_number(el.get("lat"), "lat", label)
-    lng = required_number(el.get("lon"), "lon", label)
+    lat, lng = read_position(el, label)
     when = _text(el, "time", ns)
-    mine = el.find(f".//{ext('leg')}")
-    leg = {} if mine is None else mine.attrib
-    return Waypoint(
-        name,
-        lat,
-        lng,
-        eta=parse_utc(when, "time", label) if when else None,
-        speed_kn=parse_number(leg.get("speedKn"), "speedKn", label),
-        leg_km=parse_number(leg.get("lengthKm"), "lengthKm", label),
-        rio=parse_number(leg.get("rio"), "rio", label),
-        extra=read_properties(el),
-    )
+    eta = parse_utc(when, "time", label) if when else None
+    leg = read_leg(el, label, speed=True)
+    return Waypoint(name, lat, lng, eta=eta, speed_kn=leg.speed_kn, leg_km=leg.leg_km, rio=leg.rio,
+                    extra=read_properties(el))
 
 
 def parse_gpx(data: bytes, default_name: str) -> PlannedRoute:
@@ -127,15 +103,8 @@ def parse_gpx(data: bytes, default_name: str) -> PlannedRoute:
         For malformed XML, a root that is not a GPX ``gpx``, bad or out-of-range coordinates or
         fewer than two points.
     """
-    root = parse_xml(data, "GPX")
-    ns, local = split_tag(root.tag)
-    if local != "gpx":
-        msg = f"root element is <{local}>, not <gpx>; this is not a GPX file"
-        raise InvalidInputError(msg)
-    if ns not in READ_NAMESPACES:
-        shown = f"namespace {ns!r}" if ns else "no namespace"
-        msg = f'the <gpx> element has {shown}; a GPX 1.1 file has xmlns="{GPX_NAMESPACE}"'
-        raise InvalidInputError(msg)
+    root, ns = parse_root(data, "GPX", "gpx", READ_NAMESPACES, this_is="a GPX file",
+                          valid=f'a GPX 1.1 file has xmlns="{GPX_NAMESPACE}"')
     vessel: str | None = None
     meta: dict[str, object] = {}
     rte = next((r for r in root.findall(_q("rte", ns)) if r.find(_q("rtept", ns)) is not None), None)

@@ -10,11 +10,13 @@ from typing import Any
 
 from arctic_core.errors import InvalidInputError
 from arctic_core.io.route_xml import (
+    add_leg_data,
     add_properties,
-    ext,
-    parse_xml,
+    parse_root,
+    position,
+    read_leg,
+    read_position,
     read_properties,
-    split_tag,
     xml_bytes,
 )
 from arctic_core.io.waypoints import (
@@ -27,7 +29,6 @@ from arctic_core.io.waypoints import (
     parse_number,
     parse_utc,
     read_bytes,
-    required_number,
 )
 
 __all__ = ["GEOMETRY_TYPE", "RTZ_NAMESPACE", "parse_rtz", "rtz_bytes", "validate_rtz"]
@@ -73,12 +74,12 @@ def rtz_bytes(route: PlannedRoute) -> bytes:
     Parameters
     ----------
     route : PlannedRoute
-        The route.
+        The route; ``vessel_name`` and ``meta`` go in ``routeInfo``.
 
     Returns
     -------
     bytes
-        UTF-8 XML.
+        UTF-8 XML with a declaration, RTZ 1.1 as the default namespace.
     """
     root = ET.Element(_q("route"), {"version": "1.1"})
     info_attrs = {"routeName": route.name}
@@ -95,22 +96,13 @@ def rtz_bytes(route: PlannedRoute) -> bytes:
     ET.SubElement(ET.SubElement(wps_el, _q("defaultWaypoint")), _q("leg"), default_leg)
     for i, wp in enumerate(route.waypoints):
         el = ET.SubElement(wps_el, _q("waypoint"), {"id": str(i + 1), "name": wp.name})
-        ET.SubElement(el, _q("position"), {"lat": format_decimal(wp.lat, 9), "lon": format_decimal(wp.lng, 9)})
+        ET.SubElement(el, _q("position"), position(wp))
         if i > 0 or wp.speed_kn is not None:
             leg = {"geometryType": GEOMETRY_TYPE}
             if wp.speed_kn is not None:
                 leg["speedMin"] = leg["speedMax"] = format_decimal(wp.speed_kn, 6)
             ET.SubElement(el, _q("leg"), leg)
-        if wp.leg_km is not None or wp.rio is not None or wp.extra:
-            holder = _extension(el, "legData")
-            data = {}
-            if wp.leg_km is not None:
-                data["lengthKm"] = format_decimal(wp.leg_km, 6)
-            if wp.rio is not None:
-                data["rio"] = format_decimal(wp.rio, 6)
-            if data:
-                ET.SubElement(holder, ext("leg"), data)
-            add_properties(holder, wp.extra)
+        add_leg_data(functools.partial(_extension, el, "legData"), wp, speed=False)
     timed = [(i, wp) for i, wp in enumerate(route.waypoints) if wp.eta is not None]
     if timed:
         sched = ET.SubElement(ET.SubElement(root, _q("schedules")), _q("schedule"), {"id": "1", "name": "Planned"})
@@ -176,15 +168,8 @@ def parse_rtz(data: bytes, default_name: str) -> PlannedRoute:
         For malformed XML, a root that is not an RTZ ``route``, missing positions, bad numbers,
         out-of-range coordinates or fewer than two waypoints.
     """
-    root = parse_xml(data, "RTZ")
-    ns, local = split_tag(root.tag)
-    if local != "route":
-        msg = f"root element is <{local}>, not <route>; this is not an RTZ route file"
-        raise InvalidInputError(msg)
-    if ns not in READ_NAMESPACES:
-        shown = f"namespace {ns!r}" if ns else "no namespace"
-        msg = f'the <route> element has {shown}; an RTZ 1.1 route has xmlns="{RTZ_NAMESPACE}"'
-        raise InvalidInputError(msg)
+    root, ns = parse_root(data, "RTZ", "route", READ_NAMESPACES, this_is="an RTZ route file",
+                          valid=f'an RTZ 1.1 route has xmlns="{RTZ_NAMESPACE}"')
     info = root.find(_q("routeInfo", ns))
     info_attrs: dict[str, str] = {} if info is None else dict(info.attrib)
     wps_el = root.find(_q("waypoints", ns))
@@ -202,32 +187,18 @@ def parse_rtz(data: bytes, default_name: str) -> PlannedRoute:
         if pos is None:
             msg = f"{label} has no <position>; every RTZ waypoint needs <position lat=.. lon=..>"
             raise InvalidInputError(msg)
-        lat = required_number(pos.get("lat"), "lat", label)
-        lng = required_number(pos.get("lon"), "lon", label)
+        lat, lng = read_position(pos, label)
         when, sched_speed = schedule.get(wid, (None, None))
         speed = _leg_speed(el.find(_q("leg", ns)), label)
         if speed is None:
             speed = parse_number(sched_speed, "schedule speed", label)
         if speed is None and k > 0:
             speed = _leg_speed(default_leg, "defaultWaypoint")
-        leg_data: dict[str, Any] = {}
+        eta = parse_utc(when, "eta", label) if when else None
         extensions = el.find(_q("extensions", ns))
-        if extensions is not None:
-            mine = extensions.find(f".//{ext('leg')}")
-            if mine is not None:
-                leg_data = dict(mine.attrib)
-        wps.append(
-            Waypoint(
-                name,
-                lat,
-                lng,
-                eta=parse_utc(when, "eta", label) if when else None,
-                speed_kn=speed,
-                leg_km=parse_number(leg_data.get("lengthKm"), "lengthKm", label),
-                rio=parse_number(leg_data.get("rio"), "rio", label),
-                extra=read_properties(extensions),
-            )
-        )
+        leg = read_leg(extensions, label, speed=False)
+        wps.append(Waypoint(name, lat, lng, eta=eta, speed_kn=speed, leg_km=leg.leg_km, rio=leg.rio,
+                            extra=read_properties(extensions)))
     meta = read_properties(info.find(_q("extensions", ns)) if info is not None else None)
     return PlannedRoute(info_attrs.get("routeName") or default_name, info_attrs.get("vesselName"), tuple(wps), meta)
 
