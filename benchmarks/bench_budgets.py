@@ -17,21 +17,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
 import time
 from pathlib import Path
 from typing import Any
 
+from arctic_core.experiments.common import metadata, uptime
+
 OUT = Path(__file__).resolve().parent / "results" / "budgets.json"
-
-
-def uptime() -> str:
-    """``uptime``'s line (load averages over 1, 5 and 15 minutes)."""
-    try:
-        return subprocess.run(["uptime"], capture_output=True, text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "load average: " + ", ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def _case(solver: str, instance: str, budget: float, call: Any) -> dict[str, Any]:
@@ -108,7 +100,6 @@ def main(argv: list[str] | None = None) -> int:
     from arctic_core import pipeline
     from arctic_core import solvers as reg
     from arctic_core.config import Weights
-    from arctic_core.experiments.common import metadata
     from arctic_core.experiments.synthetic import SyntheticSpec, make_instance
     from arctic_core.solvers.exact import solve_exact
 

@@ -14,23 +14,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
-import subprocess
 import time
 from pathlib import Path
 from typing import Any
 
+from arctic_core.experiments.common import metadata, uptime
+
 PRESETS = ("small", "medium", "large", "nsr")
 OUT = Path(__file__).resolve().parent / "results" / "exact_windows.json"
-
-
-def uptime() -> str:
-    """``uptime``'s line (load averages over 1, 5 and 15 minutes)."""
-    try:
-        return subprocess.run(["uptime"], capture_output=True, text=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "load average: " + ", ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def run_preset(preset: str, factor: float, repeat: int, time_limit: float, res: int) -> dict[str, Any]:
@@ -120,7 +112,6 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--res", type=int, default=5)
     ap.add_argument("--out", type=Path, default=OUT)
     a = ap.parse_args(argv)
-    from arctic_core.experiments.common import metadata
 
     start = uptime()
     rows = []

@@ -16,8 +16,9 @@ through ``benchmarks/peers/polarroute_run.py`` in its own virtualenv (see ``benc
 
 Every route, of either tool, is measured here the same way: km by haversine (R = 6371 km) over its
 waypoints, SIC mean/max sampled every <= 1 km along the great-circle legs between waypoints (bilinear
-on the field), and km over land (GSHHG, same sampling). Writes ``benchmarks/results/voyage_peer.json``
-and prints a Markdown table.
+on the field), and km over land (GSHHG, same sampling); the geometry and the sampling live in
+``benchmarks/peers/route_measures.py``, which the PolarRoute driver uses too. Writes
+``benchmarks/results/voyage_peer.json`` and prints a Markdown table.
 """
 
 from __future__ import annotations
@@ -25,7 +26,6 @@ from __future__ import annotations
 import argparse
 import datetime as dt
 import hashlib
-import itertools
 import json
 import math
 import os
@@ -41,6 +41,11 @@ from typing import Any
 
 import numpy as np
 
+try:  # run as a script (benchmarks/ on sys.path) or as benchmarks.bench_voyage
+    from peers.route_measures import R_KM, bilinear, densify, haversine_km, polyline_km
+except ImportError:
+    from benchmarks.peers.route_measures import R_KM, bilinear, densify, haversine_km, polyline_km
+
 ROOT = Path(__file__).resolve().parents[1]
 PEER_DRIVER = ROOT / "benchmarks" / "peers" / "polarroute_run.py"
 DEFAULT_OUT = ROOT / "benchmarks" / "results" / "voyage_peer.json"
@@ -53,49 +58,6 @@ SEED = 20250214
 DATE = dt.date(2024, 10, 15)  # autumn freeze-up (PolarRoute's density look-up: "au", 900 kg/m3)
 START = (69.1, -166.0)
 GOAL = (69.6, 164.0)
-R_KM = 6371.0
-STEP_KM = 1.0
-
-
-# ----------------------------------------------------------------------------- geometry
-
-
-def haversine_km(lat1: Any, lng1: Any, lat2: Any, lng2: Any) -> Any:
-    p1, p2 = np.radians(lat1), np.radians(lat2)
-    dp, dl = p2 - p1, np.radians(np.asarray(lng2) - np.asarray(lng1))
-    a = np.sin(dp / 2) ** 2 + np.cos(p1) * np.cos(p2) * np.sin(dl / 2) ** 2
-    return 2 * R_KM * np.arcsin(np.sqrt(np.clip(a, 0.0, 1.0)))
-
-
-def polyline_km(pts: list[tuple[float, float]]) -> float:
-    a = np.asarray(pts, dtype=np.float64)
-    return float(haversine_km(a[:-1, 0], a[:-1, 1], a[1:, 0], a[1:, 1]).sum()) if len(a) > 1 else 0.0
-
-
-def _xyz(lat: Any, lng: Any) -> np.ndarray:
-    p, lam = np.radians(lat), np.radians(lng)
-    return np.stack([np.cos(p) * np.cos(lam), np.cos(p) * np.sin(lam), np.sin(p)], axis=-1)
-
-
-def densify(pts: list[tuple[float, float]], step_km: float = STEP_KM) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Points every <= step_km along the great-circle legs, with the arc length each one stands for."""
-    lat_out, lng_out, w_out = [], [], []
-    for (la1, lo1), (la2, lo2) in itertools.pairwise(pts):
-        d = float(haversine_km(la1, lo1, la2, lo2))
-        n = max(1, math.ceil(d / step_km))
-        t = (np.arange(n) + 0.5) / n  # midpoints of n equal pieces
-        a, b = _xyz(la1, lo1), _xyz(la2, lo2)
-        om = math.acos(float(np.clip(a @ b, -1.0, 1.0)))
-        if om < 1e-12:
-            p = np.repeat(a[None, :], n, axis=0)
-        else:
-            p = (np.sin((1 - t) * om)[:, None] * a + np.sin(t * om)[:, None] * b) / math.sin(om)
-        lat_out.append(np.degrees(np.arcsin(np.clip(p[:, 2], -1, 1))))
-        lng_out.append(np.degrees(np.arctan2(p[:, 1], p[:, 0])))
-        w_out.append(np.full(n, d / n))
-    if not lat_out:
-        return np.empty(0), np.empty(0), np.empty(0)
-    return np.concatenate(lat_out), np.concatenate(lng_out), np.concatenate(w_out)
 
 
 # ----------------------------------------------------------------------------- the field
@@ -205,14 +167,7 @@ class Field:
             self.sic = np.nan_to_num(ds["siconc"].isel(time=0).values.astype(np.float64), nan=0.0)
 
     def sample(self, lat: np.ndarray, lng: np.ndarray) -> np.ndarray:
-        x = self.lng[0] + np.mod(np.asarray(lng) - self.lng[0], 360.0)
-        fy = np.clip(np.interp(lat, self.lat, np.arange(self.lat.size)), 0, self.lat.size - 1.000001)
-        fx = np.clip(np.interp(x, self.lng, np.arange(self.lng.size)), 0, self.lng.size - 1.000001)
-        iy, ix = fy.astype(int), fx.astype(int)
-        wy, wx = fy - iy, fx - ix
-        s = self.sic
-        return ((1 - wy) * ((1 - wx) * s[iy, ix] + wx * s[iy, ix + 1])
-                + wy * ((1 - wx) * s[iy + 1, ix] + wx * s[iy + 1, ix + 1]))
+        return bilinear(self.lat, self.lng, self.sic, lat, lng)
 
 
 def route_metrics(pts: list[tuple[float, float]], field: Field) -> dict[str, Any]:

@@ -23,8 +23,10 @@ st.caption(
 )
 
 
-def frame(rows: list[dict], cols: tuple[str, ...]) -> pd.DataFrame:
-    return pd.DataFrame([{c: r.get(c) for c in cols} for r in rows])
+def table(rows: list[dict], cols: tuple[str, ...] | None = None) -> None:
+    """``rows`` as a full-width table (only ``cols``, in that order, when given)."""
+    df = pd.DataFrame(rows) if cols is None else pd.DataFrame([{c: r.get(c) for c in cols} for r in rows])
+    st.dataframe(df, width="stretch", hide_index=True)
 
 
 def meta_caption(res: dict) -> None:
@@ -38,34 +40,35 @@ def meta_caption(res: dict) -> None:
         st.caption(f"not run: **{s['backend']}**: {s['reason']}")
 
 
-tabs = st.tabs(["Convergence", "Scalability", "Routing", "Budget", "Run"])
-with tabs[0]:
-    res, traj = common.load_results("convergence"), common.load_results("convergence_trajectory")
+def latest(name: str) -> dict | None:
+    """The latest results of experiment ``name`` under their run caption; None (and how to run it) if there are none."""
+    res = common.load_results(name)
     if res is None:
-        st.info("No convergence results yet: run `python -m benchmarks convergence --quick`.")
+        st.info(f"No {name} results yet: run `python -m benchmarks {name} --quick`.")
     else:
         meta_caption(res)
-        st.dataframe(pd.DataFrame(res["summary"]), width="stretch", hide_index=True)
+    return res
+
+
+tabs = st.tabs(["Convergence", "Scalability", "Routing", "Budget", "Run"])
+with tabs[0]:
+    res = latest("convergence")
+    if res is not None:
+        table(res["summary"])
         st.markdown("Paper, Table solver_perf")
-        st.dataframe(pd.DataFrame(paper.solver_perf_rows()), width="stretch", hide_index=True)
+        table(paper.solver_perf_rows())
+        traj = common.load_results("convergence_trajectory")
         if traj and traj["rows"]:
             st.plotly_chart(figures.cplex_gap_figure(traj["rows"]), width="stretch", key="bench_gap")
 with tabs[1]:
-    res = common.load_results("scalability")
-    if res is None:
-        st.info("No scalability results yet: run `python -m benchmarks scalability --quick`.")
-    else:
-        meta_caption(res)
+    res = latest("scalability")
+    if res is not None:
         st.plotly_chart(figures.scalability_figure(res["summary"]), width="stretch", key="bench_scal")
-        st.dataframe(pd.DataFrame(res["summary"]), width="stretch", hide_index=True)
+        table(res["summary"])
 with tabs[2]:
-    res = common.load_results("routing")
-    if res is None:
-        st.info("No routing results yet: run `python -m benchmarks routing --quick`.")
-    else:
-        meta_caption(res)
-        cols = (*ROUTE_COLS, "error")
-        st.dataframe(frame(res["rows"], cols), width="stretch", hide_index=True)
+    res = latest("routing")
+    if res is not None:
+        table(res["rows"], (*ROUTE_COLS, "error"))
         presets = list(res.get("routes", {}))
         if presets:
             pick = st.selectbox("Corridor", presets, key="bench_preset")
@@ -77,18 +80,15 @@ with tabs[2]:
             )
         with st.expander("Paper, Table ars_quantitative"):
             for g in paper.ARS:
-                st.dataframe(pd.DataFrame(paper.ars_rows(g)), width="stretch", hide_index=True)
+                table(paper.ars_rows(g))
 with tabs[3]:
-    res = common.load_results("budget")
-    if res is None:
-        st.info("No budget results yet: run `python -m benchmarks budget --quick`.")
-    else:
-        meta_caption(res)
+    res = latest("budget")
+    if res is not None:
         ok = [r for r in res["rows"] if r.get("objective") is not None]
         st.plotly_chart(figures.budget_figure(ok, res["meta"].get("optimum")), width="stretch", key="bench_budget")
-        st.dataframe(pd.DataFrame(res["rows"]), width="stretch", hide_index=True)
+        table(res["rows"])
         st.markdown("Paper, Table cqm_budget")
-        st.dataframe(pd.DataFrame(paper.budget_rows()), width="stretch", hide_index=True)
+        table(paper.budget_rows())
 with tabs[4]:
     exp = st.selectbox(
         "Experiment (quick sizes)",

@@ -38,17 +38,14 @@ def mtime(path: str | None) -> float | None:
     return p.stat().st_mtime if p.exists() else None
 
 
+#: What a scenario's stages are keyed by: (preset, aoi_path, aoi_mtime, res, data_path, data_mtime, var_map).
+ScenarioKey = tuple[str | None, str | None, float | None, int, str | None, float | None, str | None]
+
+
 @st.cache_resource(show_spinner=False, max_entries=8)
-def stages(
-    preset: str | None,
-    aoi_path: str | None,
-    aoi_mtime: float | None,
-    res: int,
-    data_path: str | None,
-    data_mtime: float | None,
-    var_map: str | None,
-) -> tuple[Any, Any, Any]:
-    """(AOI, CellGraph, CellFeatures) of a scenario; the mtimes are part of the key only."""
+def stages(key: ScenarioKey) -> tuple[Any, Any, Any]:
+    """(AOI, CellGraph, CellFeatures) of the scenario ``key``; the mtimes are part of the key only."""
+    preset, aoi_path, aoi_mtime, res, data_path, data_mtime, var_map = key
     aoi = pipeline.load_aoi(preset, aoi_path, aoi_mtime)
     G = pipeline.sea_graph(aoi, res)
     F = pipeline.cell_features(aoi, res, data_path, var_map, data_mtime)
@@ -60,7 +57,7 @@ def scenario(
     preset: str | None, aoi_path: str | None, res: int, data_path: str | None, var_map: str | None
 ) -> tuple[Any, Any, Any]:
     """:func:`stages` keyed by the files' current mtimes."""
-    return stages(preset, aoi_path, mtime(aoi_path), res, data_path, mtime(data_path), var_map)
+    return stages((preset, aoi_path, mtime(aoi_path), res, data_path, mtime(data_path), var_map))
 
 
 @st.cache_data(show_spinner=False, max_entries=32)
@@ -76,12 +73,13 @@ def hex_layer(
     layer: str,
     ice_class: str | None = None,
 ) -> tuple[str, float, float, int]:
-    """(records JSON, vmin, vmax, n cells) of the ice map layer for one day.
+    """(records JSON, vmin, vmax, n cells) of the ice map layer for one day (the first seven arguments: a
+    :data:`ScenarioKey`).
 
     The POLARIS layer needs ``ice_class`` (the class in force): its RIO and operating level come
     from the same per-cell assessment the route is built on (``CellShip.polaris``).
     """
-    _, G, F = stages(preset, aoi_path, aoi_mtime, res, data_path, data_mtime, var_map)
+    _, G, F = stages((preset, aoi_path, aoi_mtime, res, data_path, data_mtime, var_map))
     values = F.day(day)
     if layer == "polaris" and ice_class:
         from arctic_core.routing import ship as ship_mod

@@ -26,6 +26,8 @@ def results_dir() -> Path:
     if (checkout / "pyproject.toml").is_file() and (checkout / "benchmarks").is_dir():
         return checkout / "benchmarks" / "results"
     return Path.cwd()
+
+
 PACKAGES = (
     "numpy",
     "scipy",
@@ -104,6 +106,19 @@ def machine() -> dict[str, Any]:
         "cpus": os.cpu_count(),
         "loadavg_1_5_15": [round(x, 2) for x in load],
     }
+
+
+def uptime() -> str:
+    """``uptime``'s line (load averages over 1, 5 and 15 minutes), recorded beside timings on a shared machine."""
+    try:
+        return subprocess.run(["uptime"], capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "load average: " + ", ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def settings(modes: dict[str, dict[str, Any]], /, *, quick: bool, **overrides: Any) -> dict[str, Any]:
+    """The quick or full settings of an experiment (``modes``) with the overrides that are not None (new keys last)."""
+    return {**modes["quick" if quick else "full"], **{k: v for k, v in overrides.items() if v is not None}}
 
 
 def metadata(experiment: str, *, quick: bool, seeds: Sequence[int], settings: dict[str, Any]) -> dict[str, Any]:

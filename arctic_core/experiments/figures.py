@@ -22,6 +22,8 @@ COLORS = {
     "dwave-hybrid": "#17becf",
     "exact": "#000000",
 }
+#: plotly template of every figure of the suite.
+TEMPLATE = "plotly_white"
 
 
 def save_html(fig: go.Figure, name: str, out_dir: Any = None) -> Path:
@@ -35,6 +37,16 @@ def save_html(fig: go.Figure, name: str, out_dir: Any = None) -> Path:
     except Exception as exc:  # kaleido missing or no browser: skip, say so once
         log.info("no PNG for %s (%s); the HTML is the figure", name, type(exc).__name__)
     return p
+
+
+def _time_layout(
+    fig: go.Figure, title: str, y_title: str, *, log_axis: str, x_title: str = "wall-clock s"
+) -> go.Figure:
+    """Layout of a figure over wall-clock time: titles, ``log_axis`` ("x" or "y") on a log scale."""
+    fig.update_layout(
+        title=title, xaxis_title=x_title, yaxis_title=y_title, template=TEMPLATE, **{f"{log_axis}axis_type": "log"}
+    )
+    return fig
 
 
 def cplex_gap_figure(traj: Sequence[dict[str, Any]], quadratic_terms: int | None = None) -> go.Figure:
@@ -54,14 +66,8 @@ def cplex_gap_figure(traj: Sequence[dict[str, Any]], quadratic_terms: int | None
         fig.add_scatter(
             x=[r["t_s"] for r in pts], y=gap, mode="lines+markers", name=b, line={"shape": "hv", "color": COLORS.get(b)}
         )
-    fig.update_layout(
-        title=f"Optimality gap over time, {q} quadratic terms (paper Fig. cplex_gap)",
-        xaxis_title="wall-clock s (model build included)",
-        yaxis_title="gap %",
-        yaxis_type="log",
-        template="plotly_white",
-    )
-    return fig
+    title = f"Optimality gap over time, {q} quadratic terms (paper Fig. cplex_gap)"
+    return _time_layout(fig, title, "gap %", log_axis="y", x_title="wall-clock s (model build included)")
 
 
 def incumbent_figure(traj: Sequence[dict[str, Any]], quadratic_terms: int) -> go.Figure:
@@ -87,14 +93,7 @@ def incumbent_figure(traj: Sequence[dict[str, Any]], quadratic_terms: int) -> go
                 name=f"{b} bound",
                 line={"shape": "hv", "dash": "dot", "color": COLORS.get(b)},
             )
-    fig.update_layout(
-        title=f"Incumbent and bound, {quadratic_terms} quadratic terms",
-        xaxis_type="log",
-        xaxis_title="wall-clock s",
-        yaxis_title="objective",
-        template="plotly_white",
-    )
-    return fig
+    return _time_layout(fig, f"Incumbent and bound, {quadratic_terms} quadratic terms", "objective", log_axis="x")
 
 
 def scalability_figure(summary: Sequence[dict[str, Any]]) -> go.Figure:
@@ -133,7 +132,7 @@ def scalability_figure(summary: Sequence[dict[str, Any]]) -> go.Figure:
     fig.update_yaxes(type="log", row=1, col=2)
     fig.update_xaxes(title_text="quadratic terms")
     fig.update_layout(
-        title="Scalability under quadratic growth (circle: proven optimal, x: not proven)", template="plotly_white"
+        title="Scalability under quadratic growth (circle: proven optimal, x: not proven)", template=TEMPLATE
     )
     return fig
 
@@ -182,7 +181,7 @@ def budget_figure(rows: Sequence[dict[str, Any]], optimum: float | None = None) 
     fig.update_xaxes(title_text="budget s", row=2, col=1)
     fig.update_xaxes(title_text="km", row=2, col=2)
     fig.update_layout(
-        title="Budget analysis on the large corridor (paper Fig. budget_analysis)", height=750, template="plotly_white"
+        title="Budget analysis on the large corridor (paper Fig. budget_analysis)", height=750, template=TEMPLATE
     )
     return fig
 
@@ -225,5 +224,5 @@ def routes_figure(field: dict[str, Any], routes: Sequence[dict[str, Any]], title
         showocean=True,
         oceancolor="#f4f8fb",
     )
-    fig.update_layout(title=title, height=650, template="plotly_white", margin={"l": 0, "r": 0, "t": 50, "b": 0})
+    fig.update_layout(title=title, height=650, template=TEMPLATE, margin={"l": 0, "r": 0, "t": 50, "b": 0})
     return fig

@@ -39,33 +39,10 @@ BUDGET = {
     "quick": {"preset": "large", "res": 5, "budgets_s": (3.0, 6.0, 9.0, 12.0, 15.0), "seeds": (0,)},
     "full": {"preset": "large", "res": 5, "budgets_s": (30.0, 60.0, 90.0, 120.0, 150.0), "seeds": (0, 1, 2)},
 }
-ROUTE_COLS = (
-    "preset",
-    "solver",
-    "status",
-    "nodes",
-    "quadratic_terms",
-    "objective",
-    "gap_pct",
-    "selected_nodes",
-    "km",
-    "zigzag_pct",
-    "co2_kg",
-    "solve_s",
-    "total_s",
-)
-BUDGET_COLS = (
-    "solver",
-    "budget_s",
-    "seed",
-    "objective",
-    "gap_pct",
-    "selected_nodes",
-    "km",
-    "zigzag_pct",
-    "co2_kg",
-    "solve_s",
-)
+#: How a route scores against the certified optimum (the columns of :func:`_route_row` in both tables).
+ROUTE_METRIC_COLS = ("objective", "gap_pct", "selected_nodes", "km", "zigzag_pct", "co2_kg", "solve_s")
+ROUTE_COLS = ("preset", "solver", "status", "nodes", "quadratic_terms", *ROUTE_METRIC_COLS, "total_s")
+BUDGET_COLS = ("solver", "budget_s", "seed", *ROUTE_METRIC_COLS)
 
 
 def _build(preset: str, res: int) -> tuple[Any, float]:
@@ -117,11 +94,11 @@ def routing(
 ) -> dict[str, Any]:
     """Experiment 3: every back end on small/medium/large at res 5; Table ars_quantitative, Fig. ars_routes."""
     machine0 = common.machine()  # load when the run starts (the machine is shared)
-    cfg = dict(ROUTING["quick" if quick else "full"])
+    cfg = common.settings(ROUTING, quick=quick, presets=tuple(presets) if presets else None, solvers=list(solvers))
     limits = dict(cfg["time_limit_s"])
     if time_limit_s is not None:
         limits = dict.fromkeys(limits, time_limit_s)
-    cfg["time_limit_s"], cfg["presets"], cfg["solvers"] = limits, tuple(presets or cfg["presets"]), list(solvers)
+    cfg["time_limit_s"] = limits
     usable = {n: (ok, why) for n, _, ok, why in available_solvers()}
     rows: list[dict[str, Any]] = []
     figs: dict[str, Any] = {}
@@ -247,9 +224,7 @@ def budget(
 ) -> dict[str, Any]:
     """Experiment 4: the heuristic back ends at increasing budgets on the large corridor; Table cqm_budget."""
     machine0 = common.machine()  # load when the run starts (the machine is shared)
-    cfg = dict(BUDGET["quick" if quick else "full"])
-    cfg.update({k: v for k, v in {"budgets_s": budgets_s, "seeds": seeds, "preset": preset}.items() if v is not None})
-    cfg["solvers"] = list(solvers)
+    cfg = common.settings(BUDGET, quick=quick, budgets_s=budgets_s, seeds=seeds, preset=preset, solvers=list(solvers))
     usable = {n: (ok, why) for n, _, ok, why in available_solvers()}
     log.info("%s: building the instance ...", cfg["preset"])
     built, build_s = _build(cfg["preset"], cfg["res"])

@@ -193,15 +193,8 @@ SUMMARY_COLS = (
 )
 
 
-def _settings(base: dict[str, Any], backends: Sequence[str], threads: int, **overrides: Any) -> dict[str, Any]:
-    """A preset's settings with the caller's non-None overrides, threads and back ends."""
-    cfg = dict(base)
-    cfg.update({k: v for k, v in overrides.items() if v is not None})
-    cfg["threads"], cfg["backends"] = threads, list(backends)
-    return cfg
-
-
-def convergence(
+def sweep(
+    experiment: str,
     *,
     quick: bool,
     backends: Sequence[str] = BACKENDS,
@@ -211,12 +204,24 @@ def convergence(
     cqm_repeats: int | None = None,
     threads: int = 1,
     seed: int | None = None,
-    out_dir: Any = None,
-) -> dict[str, Any]:
-    """Experiment 1: the paper's three sizes to proven optimality (within the budget); Table solver_perf."""
+) -> tuple[dict[str, Any], list[dict[str, Any]], list[dict[str, Any]], list[dict[str, Any]], dict[str, Any]]:
+    """:func:`run_instance` over the sizes of ``experiment``'s preset: (settings, rows, trajectory, summary, meta).
+
+    ``experiment`` is ``"convergence"`` or ``"scalability"``; its quick / full preset
+    (:data:`CONVERGENCE`, :data:`SCALABILITY`) gives every setting not passed (None).
+    """
     machine0 = common.machine()  # load when the run starts (the machine is shared)
-    cfg = _settings(CONVERGENCE["quick" if quick else "full"], backends, threads, sizes=sizes,
-                    time_limit_s=time_limit_s, cqm_time_s=cqm_time_s, cqm_repeats=cqm_repeats, seed=seed)
+    cfg = common.settings(
+        {"convergence": CONVERGENCE, "scalability": SCALABILITY}[experiment],
+        quick=quick,
+        sizes=sizes,
+        time_limit_s=time_limit_s,
+        cqm_time_s=cqm_time_s,
+        cqm_repeats=cqm_repeats,
+        seed=seed,
+        threads=threads,
+        backends=list(backends),
+    )
     rows, traj, infos = [], [], []
     for q in cfg["sizes"]:
         r, t, info = run_instance(
@@ -231,11 +236,19 @@ def convergence(
         rows += r
         traj += t
         infos.append(info)
-    summary = summarise(rows)
-    meta = common.metadata("convergence", quick=quick, seeds=[cfg["seed"]], settings=cfg)
+    meta = common.metadata(experiment, quick=quick, seeds=[cfg["seed"]], settings=cfg)
     meta["machine"] = machine0
     meta["solvers"] = common.solver_status(backends)
     meta["instances"] = infos
+    return cfg, rows, traj, summarise(rows), meta
+
+
+def convergence(*, quick: bool, out_dir: Any = None, **options: Any) -> dict[str, Any]:
+    """Experiment 1: the paper's three sizes to proven optimality (within the budget); Table solver_perf.
+
+    ``options``: back ends, sizes, budgets, repeats, threads and seed, as :func:`sweep` takes them.
+    """
+    cfg, rows, traj, summary, meta = sweep("convergence", quick=quick, **options)
     common.write_results("convergence", rows, meta, out_dir=out_dir, extra={"summary": summary})
     common.write_results("convergence_trajectory", traj, meta, out_dir=out_dir)
     try:
@@ -258,7 +271,7 @@ def convergence(
         common.text_table(
             summary,
             SUMMARY_COLS,
-            title=f"Ours ({meta['machine']['cpu']}, {threads} thread(s), "
+            title=f"Ours ({meta['machine']['cpu']}, {cfg['threads']} thread(s), "
             f"limit {cfg['time_limit_s']:g} s; cqm-local {cfg['cqm_time_s']:g} s x {cfg['cqm_repeats']})",
         )
     )
@@ -266,46 +279,18 @@ def convergence(
     return {"rows": rows, "summary": summary, "trajectory": traj, "meta": meta}
 
 
-def scalability(
-    *,
-    quick: bool,
-    backends: Sequence[str] = BACKENDS,
-    sizes: Sequence[int] | None = None,
-    time_limit_s: float | None = None,
-    cqm_time_s: float | None = None,
-    cqm_repeats: int | None = None,
-    threads: int = 1,
-    seed: int | None = None,
-    out_dir: Any = None,
-) -> dict[str, Any]:
-    """Experiment 2: a sweep of quadratic terms under a fixed budget; Fig. scalability_trend."""
-    machine0 = common.machine()  # load when the run starts (the machine is shared)
-    cfg = _settings(SCALABILITY["quick" if quick else "full"], backends, threads, sizes=sizes,
-                    time_limit_s=time_limit_s, cqm_time_s=cqm_time_s, cqm_repeats=cqm_repeats, seed=seed)
-    rows, infos = [], []
-    for q in cfg["sizes"]:
-        r, _, info = run_instance(
-            int(q),
-            seed=cfg["seed"],
-            backends=backends,
-            time_limit_s=cfg["time_limit_s"],
-            cqm_time_s=cfg["cqm_time_s"],
-            cqm_repeats=cfg["cqm_repeats"],
-            threads=threads,
-        )
-        rows += r
-        infos.append(info)
-    summary = summarise(rows)
+def scalability(*, quick: bool, out_dir: Any = None, **options: Any) -> dict[str, Any]:
+    """Experiment 2: a sweep of quadratic terms under a fixed budget; Fig. scalability_trend.
+
+    ``options``: back ends, sizes, budgets, repeats, threads and seed, as :func:`sweep` takes them.
+    """
+    cfg, rows, _, summary, meta = sweep("scalability", quick=quick, **options)
     proved = {
         b: max(
             [s["quadratic_terms"] for s in summary if s["backend"] == b and s.get("time_to_optimal_s")], default=None
         )
         for b in CLASSICAL
     }
-    meta = common.metadata("scalability", quick=quick, seeds=[cfg["seed"]], settings=cfg)
-    meta["machine"] = machine0
-    meta["solvers"] = common.solver_status(backends)
-    meta["instances"] = infos
     meta["largest_proven"] = proved
     common.write_results("scalability", rows, meta, out_dir=out_dir, extra={"summary": summary})
     try:

@@ -87,6 +87,94 @@ def _splice(text: str, prebuilt: Mapping[str, str]) -> str:
     return text
 
 
+#: deck.gl type and style of every layer, by layer id (the data and per-call props come with each build).
+_LAYER_STYLES: dict[str, tuple[str, dict[str, Any]]] = {
+    OCEAN_LAYER_ID: (
+        "SolidPolygonLayer",
+        {"get_polygon": "polygon", "get_fill_color": [*OCEAN_FILL, 255], "pickable": False},
+    ),
+    # No coastline stroke: in software WebGL (SwiftShader, no GPU) the outline paths make every
+    # redraw so slow that deck.gl no longer sees a click as a click.
+    LAND_LAYER_ID: (
+        "GeoJsonLayer",
+        {"filled": True, "stroked": False, "get_fill_color": [*LAND_FILL, 255], "pickable": True},
+    ),
+    HEX_LAYER_ID: (
+        "H3HexagonLayer",
+        {
+            "get_hexagon": "h",
+            "get_fill_color": "c",
+            "extruded": False,
+            "stroked": False,
+            "filled": True,
+            "pickable": True,
+            "auto_highlight": True,
+        },
+    ),
+    GRATICULE_LAYER_ID: (
+        "PathLayer",
+        {"get_path": "path", "get_color": [90, 110, 130, 90], "width_min_pixels": 1, "pickable": False},
+    ),
+    # the hex route (cell centres); clicks go through it to the hexagon under it
+    ROUTE_LAYER_ID: (
+        "PathLayer",
+        {
+            "get_path": "path",
+            "get_color": "color",
+            "width_min_pixels": 3,
+            "width_max_pixels": 6,
+            "cap_rounded": True,
+            "joint_rounded": True,
+            "opacity": 0.55,
+            "pickable": False,
+        },
+    ),
+    # the legs sailed (great circles between waypoints), drawn over the hex route
+    LEG_LAYER_ID: (
+        "PathLayer",
+        {"get_path": "path", "get_color": "color", "width_min_pixels": 2, "width_max_pixels": 3, "pickable": False},
+    ),
+    WAYPOINT_LAYER_ID: (
+        "ScatterplotLayer",
+        {
+            "get_position": "position",
+            "get_fill_color": [255, 255, 255],
+            "get_line_color": "color",
+            "line_width_min_pixels": 2,
+            "stroked": True,
+            "radius_min_pixels": 4,
+            "radius_max_pixels": 7,
+            "get_radius": 6000,
+            "pickable": True,
+        },
+    ),
+    MARKER_LAYER_ID: (
+        "ScatterplotLayer",
+        {
+            "get_position": "position",
+            "get_fill_color": "color",
+            "get_line_color": [255, 255, 255],
+            "line_width_min_pixels": 2,
+            "stroked": True,
+            "radius_min_pixels": 7,
+            "radius_max_pixels": 12,
+            "get_radius": 10000,
+            "pickable": False,
+        },
+    ),
+}
+#: The ocean under the ice cells when there is no web basemap: one polygon over 40..90N.
+_OCEAN_POLYGON = [[-180, 40], [0, 40], [180, 40], [180, 89.9], [0, 89.9], [-180, 89.9]]
+
+
+def _layer(layer_id: str, data: Any, **props: Any) -> Any:
+    """The ``pydeck.Layer`` ``layer_id`` of its :data:`_LAYER_STYLES` style, with ``data`` and any extra ``props``."""
+    import pydeck as pdk
+
+    kind, style = _LAYER_STYLES[layer_id]
+    return pdk.Layer(kind, id=layer_id, data=data, **style, **props)
+
+
 def _base_layers(
     hex_data: list[dict[str, Any]] | str,
     land: Mapping[str, Any] | None,
@@ -96,64 +184,19 @@ def _base_layers(
     graticule: bool,
     highlight: Sequence[int],
 ) -> tuple[list[Any], dict[str, str]]:
-    import pydeck as pdk
-
     layers = []
     if not basemap:
-        layers.append(
-            pdk.Layer(
-                "SolidPolygonLayer",
-                id=OCEAN_LAYER_ID,
-                data=[{"polygon": [[-180, 40], [0, 40], [180, 40], [180, 89.9], [0, 89.9], [-180, 89.9]]}],
-                get_polygon="polygon",
-                get_fill_color=[*OCEAN_FILL, 255],
-                pickable=False,
-            )
-        )
+        layers.append(_layer(OCEAN_LAYER_ID, [{"polygon": _OCEAN_POLYGON}]))
     if land is not None and not basemap:
-        # No coastline stroke: in software WebGL (SwiftShader, no GPU) the outline paths make every
-        # redraw so slow that deck.gl no longer sees a click as a click. Features as an array:
-        # Streamlit's selection code only maps array data to objects.
-        layers.append(
-            pdk.Layer(
-                "GeoJsonLayer",
-                id=LAND_LAYER_ID,
-                data=list(land.get("features", [])),
-                filled=True,
-                stroked=False,
-                get_fill_color=[*LAND_FILL, 255],
-                pickable=True,
-            )
-        )
+        # Features as an array: Streamlit's selection code only maps array data to objects.
+        layers.append(_layer(LAND_LAYER_ID, list(land.get("features", []))))
     prebuilt = {HEX_LAYER_ID: hex_data} if isinstance(hex_data, str) else {}
+    hexes = _prebuilt_token(HEX_LAYER_ID) if prebuilt else hex_data
     layers.append(
-        pdk.Layer(
-            "H3HexagonLayer",
-            id=HEX_LAYER_ID,
-            data=_prebuilt_token(HEX_LAYER_ID) if prebuilt else hex_data,
-            get_hexagon="h",
-            get_fill_color="c",
-            extruded=False,
-            stroked=False,
-            filled=True,
-            pickable=True,
-            auto_highlight=True,
-            high_precision=True if globe else "auto",
-            highlight_color=list(highlight),
-        )
+        _layer(HEX_LAYER_ID, hexes, high_precision=True if globe else "auto", highlight_color=list(highlight))
     )
     if graticule:
-        layers.append(
-            pdk.Layer(
-                "PathLayer",
-                id=GRATICULE_LAYER_ID,
-                data=graticule_paths(),
-                get_path="path",
-                get_color=[90, 110, 130, 90],
-                width_min_pixels=1,
-                pickable=False,
-            )
-        )
+        layers.append(_layer(GRATICULE_LAYER_ID, graticule_paths()))
     return layers, prebuilt
 
 
@@ -163,73 +206,8 @@ def _overlay_layers(
     waypoints: Sequence[dict[str, Any]],
     markers: Sequence[dict[str, Any]],
 ) -> list[Any]:
-    import pydeck as pdk
-
-    layers = []
-    if routes:  # the hex route (cell centres); clicks go through it to the hexagon under it
-        layers.append(
-            pdk.Layer(
-                "PathLayer",
-                id=ROUTE_LAYER_ID,
-                data=list(routes),
-                get_path="path",
-                get_color="color",
-                width_min_pixels=3,
-                width_max_pixels=6,
-                cap_rounded=True,
-                joint_rounded=True,
-                opacity=0.55,
-                pickable=False,
-            )
-        )
-    if legs:  # the legs sailed (great circles between waypoints), drawn over the hex route
-        layers.append(
-            pdk.Layer(
-                "PathLayer",
-                id=LEG_LAYER_ID,
-                data=list(legs),
-                get_path="path",
-                get_color="color",
-                width_min_pixels=2,
-                width_max_pixels=3,
-                pickable=False,
-            )
-        )
-    if waypoints:
-        layers.append(
-            pdk.Layer(
-                "ScatterplotLayer",
-                id=WAYPOINT_LAYER_ID,
-                data=list(waypoints),
-                get_position="position",
-                get_fill_color=[255, 255, 255],
-                get_line_color="color",
-                line_width_min_pixels=2,
-                stroked=True,
-                radius_min_pixels=4,
-                radius_max_pixels=7,
-                get_radius=6000,
-                pickable=True,
-            )
-        )
-    if markers:
-        layers.append(
-            pdk.Layer(
-                "ScatterplotLayer",
-                id=MARKER_LAYER_ID,
-                data=list(markers),
-                get_position="position",
-                get_fill_color="color",
-                get_line_color=[255, 255, 255],
-                line_width_min_pixels=2,
-                stroked=True,
-                radius_min_pixels=7,
-                radius_max_pixels=12,
-                get_radius=10000,
-                pickable=False,
-            )
-        )
-    return layers
+    overlay = {ROUTE_LAYER_ID: routes, LEG_LAYER_ID: legs, WAYPOINT_LAYER_ID: waypoints, MARKER_LAYER_ID: markers}
+    return [_layer(layer_id, list(data)) for layer_id, data in overlay.items() if data]
 
 
 def _view_parts(frame: MapFrame) -> tuple[Any, Any]:

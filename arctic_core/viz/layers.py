@@ -17,7 +17,7 @@ import numpy.typing as npt
 
 from arctic_core import geo
 from arctic_core._types import FloatArray
-from arctic_core.errors import InvalidInputError
+from arctic_core.errors import InvalidInputError, lookup
 from arctic_core.io import export
 
 #: deck.gl layer ids (picking and selection state need stable ids).
@@ -57,25 +57,20 @@ SPECIAL_COLOR = (255, 214, 0)
 RIO_KEY = "polaris_rio"
 LEVEL_KEY = "polaris_level"
 
-# colour ramps: (position 0..1, RGB)
-_ICE_RAMP = (
-    (0.0, (8, 48, 107)),
-    (0.25, (33, 113, 181)),
-    (0.5, (107, 174, 214)),
-    (0.75, (198, 219, 239)),
-    (1.0, (250, 250, 255)),
-)
-_AGE_RAMP = ((0.0, (255, 247, 236)), (0.5, (252, 141, 89)), (1.0, (127, 0, 0)))
-_SNOW_RAMP = ((0.0, (247, 252, 253)), (0.5, (140, 150, 198)), (1.0, (77, 0, 75)))
-_DRIFT_RAMP = ((0.0, (255, 255, 204)), (0.5, (65, 182, 196)), (1.0, (37, 52, 148)))
+_RGB = tuple[int, int, int]
+
+
+def _even_ramp(*colors: _RGB) -> tuple[tuple[float, _RGB], ...]:
+    """A colour ramp, (position 0..1, RGB) stops, with ``colors`` evenly spaced from 0 to 1."""
+    return tuple((i / (len(colors) - 1), c) for i, c in enumerate(colors))
+
+
+_ICE_RAMP = _even_ramp((8, 48, 107), (33, 113, 181), (107, 174, 214), (198, 219, 239), (250, 250, 255))
+_AGE_RAMP = _even_ramp((255, 247, 236), (252, 141, 89), (127, 0, 0))
+_SNOW_RAMP = _even_ramp((247, 252, 253), (140, 150, 198), (77, 0, 75))
+_DRIFT_RAMP = _even_ramp((255, 255, 204), (65, 182, 196), (37, 52, 148))
 #: Diverging around RIO 0 (the middle of the symmetric range): red = negative (risk), blue = positive.
-_RIO_RAMP = (
-    (0.0, (103, 0, 31)),
-    (0.25, (214, 96, 77)),
-    (0.5, (247, 247, 247)),
-    (0.75, (67, 147, 195)),
-    (1.0, (5, 48, 97)),
-)
+_RIO_RAMP = _even_ramp((103, 0, 31), (214, 96, 77), (247, 247, 247), (67, 147, 195), (5, 48, 97))
 _LEVEL_SHORT = {0: "normal", 1: "elevated risk", 2: "special consideration"}
 
 
@@ -230,11 +225,7 @@ def tooltip_html(layer: str) -> str:
 
 def map_layer(key: str) -> MapLayerSpec:
     """The :class:`MapLayerSpec` called ``key``."""
-    try:
-        return MAP_LAYERS[key]
-    except KeyError:
-        msg = f"unknown map layer {key!r}; valid layers: {', '.join(MAP_LAYERS)}"
-        raise InvalidInputError(msg) from None
+    return lookup(MAP_LAYERS, key, "map layer", "layers")
 
 
 def layer_available(key: str, values: Mapping[str, FloatArray], missing: frozenset[str] = frozenset()) -> bool:

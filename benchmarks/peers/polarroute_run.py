@@ -33,10 +33,8 @@ from __future__ import annotations
 import argparse
 import csv
 import datetime as dt
-import itertools
 import json
 import logging
-import math
 import os
 import sys
 import time
@@ -46,8 +44,8 @@ from typing import Any
 
 import numpy as np
 import xarray as xr
+from route_measures import bilinear, densify, haversine_km, polyline_km
 
-R_KM = 6371.0
 START = ("Lisburne", 69.1, -166.0)
 GOAL = ("Kolyma", 69.6, 164.0)
 LAT_RANGE = (65.0, 80.0)
@@ -67,35 +65,6 @@ def wrap(lng: Any) -> Any:
     return (np.asarray(lng, dtype=np.float64) + 180.0) % 360.0 - 180.0
 
 
-def haversine_km(lat1: Any, lng1: Any, lat2: Any, lng2: Any) -> Any:
-    p1, p2 = np.radians(lat1), np.radians(lat2)
-    dp, dl = p2 - p1, np.radians(np.asarray(lng2) - np.asarray(lng1))
-    a = np.sin(dp / 2) ** 2 + np.cos(p1) * np.cos(p2) * np.sin(dl / 2) ** 2
-    return 2 * R_KM * np.arcsin(np.sqrt(np.clip(a, 0.0, 1.0)))
-
-
-def _xyz(lat: Any, lng: Any) -> np.ndarray:
-    p, lam = np.radians(lat), np.radians(lng)
-    return np.stack([np.cos(p) * np.cos(lam), np.cos(p) * np.sin(lam), np.sin(p)], axis=-1)
-
-
-def densify(pts: list[tuple[float, float]], step_km: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Points every <= step_km along the great-circle legs and the arc length each stands for."""
-    la_o, lo_o, w_o = [], [], []
-    for (la1, lo1), (la2, lo2) in itertools.pairwise(pts):
-        d = float(haversine_km(la1, lo1, la2, lo2))
-        n = max(1, math.ceil(d / step_km))
-        t = (np.arange(n) + 0.5) / n
-        a, b = _xyz(la1, lo1), _xyz(la2, lo2)
-        om = math.acos(float(np.clip(a @ b, -1.0, 1.0)))
-        p = (np.repeat(a[None], n, 0) if om < 1e-12
-             else (np.sin((1 - t) * om)[:, None] * a + np.sin(t * om)[:, None] * b) / math.sin(om))
-        la_o.append(np.degrees(np.arcsin(np.clip(p[:, 2], -1, 1))))
-        lo_o.append(np.degrees(np.arctan2(p[:, 1], p[:, 0])))
-        w_o.append(np.full(n, d / n))
-    return np.concatenate(la_o), np.concatenate(lo_o), np.concatenate(w_o)
-
-
 class Field:
     """The NetCDF's first day: coordinates, SIC (0..1), thickness (m), ocean mask."""
 
@@ -110,14 +79,7 @@ class Field:
             self.date = np.datetime_as_string(ds["time"].values[0], unit="D")
 
     def sample_sic(self, lat: np.ndarray, lng: np.ndarray) -> np.ndarray:
-        x = self.lng[0] + np.mod(np.asarray(lng) - self.lng[0], 360.0)
-        fy = np.clip(np.interp(lat, self.lat, np.arange(self.lat.size)), 0, self.lat.size - 1.000001)
-        fx = np.clip(np.interp(x, self.lng, np.arange(self.lng.size)), 0, self.lng.size - 1.000001)
-        iy, ix = fy.astype(int), fx.astype(int)
-        wy, wx = fy - iy, fx - ix
-        s = self.sic
-        return ((1 - wy) * ((1 - wx) * s[iy, ix] + wx * s[iy, ix + 1])
-                + wy * ((1 - wx) * s[iy + 1, ix] + wx * s[iy + 1, ix + 1]))
+        return bilinear(self.lat, self.lng, self.sic, lat, lng)
 
 
 def write_inputs(field: Field, workdir: Path, shift: float) -> dict[str, Path]:
@@ -246,10 +208,9 @@ def main(argv: list[str] | None = None) -> int:
         return [(round(float(la), 6), round(float(wrap(lo + shift)), 6)) for lo, la in coords]
 
     def measures(pts: list[tuple[float, float]]) -> dict[str, Any]:
-        a = np.asarray(pts)
         la, lo, wt = densify(pts)
         sic = field.sample_sic(la, lo)
-        return {"km": round(float(haversine_km(a[:-1, 0], a[:-1, 1], a[1:, 0], a[1:, 1]).sum()), 1),
+        return {"km": round(polyline_km(pts), 1),
                 "n_waypoints": len(pts), "sic_mean": round(float(np.sum(sic * wt) / np.sum(wt)), 4),
                 "sic_max": round(float(sic.max()), 4)}
 
