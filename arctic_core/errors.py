@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Collection, Mapping
+from typing import TypeVar
+
+_K = TypeVar("_K")
+_V = TypeVar("_V")
+
 
 class ArcticCoreError(Exception):
     """Base class of every error raised by arctic_core."""
@@ -29,3 +35,16 @@ class SolverUnavailableError(ArcticCoreError, ImportError):
 
 class LicenceLimitError(SolverUnavailableError):
     """The model is larger than the installed solver licence allows."""
+
+
+def require_choice(key: object, options: Collection[object], what: str, valid: str) -> None:
+    """Raise :class:`InvalidInputError` "unknown <what> 'key'; valid <valid>: a, b, ..." unless ``key`` is an option."""
+    if key not in options:
+        msg = f"unknown {what} {key!r}; valid {valid}: {', '.join(map(str, options))}"
+        raise InvalidInputError(msg)
+
+
+def lookup(table: Mapping[_K, _V], key: _K, what: str, valid: str) -> _V:
+    """``table[key]``, or the :func:`require_choice` error naming the valid keys."""
+    require_choice(key, table, what, valid)
+    return table[key]

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import numpy.typing as npt
 
 from arctic_core._types import FloatArray
 from arctic_core.config import EARTH_RADIUS_KM
+from arctic_core.errors import InvalidInputError
 
 
 def wrap_lng(lng: npt.ArrayLike) -> FloatArray:
@@ -82,3 +85,38 @@ def midpoint(
 ) -> tuple[FloatArray, FloatArray]:
     """Great-circle midpoints (lat, lng) in degrees."""
     return from_xyz(to_xyz(lat1, lng1) + to_xyz(lat2, lng2))
+
+
+# ----------------------------------------------------------------------------- positions a user gives
+def check_lat(lat: float, lng: float, what: str, given: object, *, order: str = "LAT,LON") -> None:
+    """Reject a non-finite position or a latitude outside -90..90, naming ``what`` and, when the two
+    look swapped, the expected ``order``."""
+    if not (math.isfinite(lat) and math.isfinite(lng)):
+        msg = f"{what} must be finite numbers {order}, got {given!r}"
+        raise InvalidInputError(msg)
+    if not -90.0 <= lat <= 90.0:
+        hint = f" (the order is {order}: were they swapped?)" if -90.0 <= lng <= 90.0 < abs(lat) <= 180.0 else ""
+        msg = f"{what} latitude {lat:g} is outside -90..90{hint}"
+        raise InvalidInputError(msg)
+
+
+def parse_latlng(text: str, what: str) -> tuple[float, float]:
+    """A position typed as 'LAT,LON' in decimal degrees (CLI options, sweep specs, the dashboard's boxes).
+
+    Latitude -90..90, longitude -180..180: a longitude outside is refused with its -180..180 spelling
+    (no silent wrapping of a typo).
+    """
+    parts = [p.strip() for p in str(text).split(",")]
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        lat, lng = (float(p) for p in parts)
+    except ValueError:
+        msg = f"{what} must look like LAT,LON in decimal degrees (e.g. 65.9,-169.0), got {text!r}"
+        raise InvalidInputError(msg) from None
+    check_lat(lat, lng, what, text)
+    if not -180.0 <= lng <= 180.0:
+        east = (lng + 180.0) % 360.0 - 180.0
+        msg = f"{what} longitude {lng:g} is outside -180..180; write it as {east:g} (east positive, west negative)"
+        raise InvalidInputError(msg)
+    return lat, lng

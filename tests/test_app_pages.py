@@ -144,7 +144,7 @@ def test_bad_coordinate_shows_an_error_and_keeps_runs() -> None:
     at.text_input(key="route.coord_input").set_value("91, 400")
     _button(at, "Set start").click().run()
     assert not at.exception
-    assert any("out of range" in e.value for e in at.error)
+    assert any("latitude 91 is outside -90..90" in e.value for e in at.error)
     assert len(at.session_state["runs.list"]) == 1
 
 

@@ -8,7 +8,7 @@ import h3
 import numpy as np
 import pytest
 
-from arctic_core import pipeline
+from arctic_core import geo, pipeline
 from arctic_core._paths import cache_dir
 from arctic_core.config import Weights
 from arctic_core.errors import InvalidInputError
@@ -117,10 +117,14 @@ def test_bad_date() -> None:
 
 
 def test_parse_latlng() -> None:
-    assert pipeline.parse_latlng("65.9,-169.0", "--from") == (65.9, -169.0)
-    assert pipeline.parse_latlng("70, 190", "--from") == (70.0, -170.0)
+    assert geo.parse_latlng("65.9,-169.0", "--from") == (65.9, -169.0)
+    assert geo.parse_latlng(" 70, -170 ", "--from") == (70.0, -170.0)
     with pytest.raises(InvalidInputError, match="LAT,LON"):
-        pipeline.parse_latlng("65.9", "--from")
+        geo.parse_latlng("65.9", "--from")
+    with pytest.raises(InvalidInputError, match=r"longitude 190 is outside -180\.\.180; write it as -170"):
+        geo.parse_latlng("70, 190", "--from")
+    with pytest.raises(InvalidInputError, match=r"latitude 169 is outside -90..90 \(the order is LAT,LON"):
+        geo.parse_latlng("169,70", "--from")
 
 
 def test_route_on_real_topaz_fields(shared_dir) -> None:

@@ -267,11 +267,11 @@ def _read_param(name: str, raw: str) -> None:
     elif name == "conc":
         ss[CONC_DIR] = ConcDirection(raw).value
     elif name in ("from", "to"):
-        from arctic_core import pipeline
+        from arctic_core import geo
         from arctic_core.errors import ArcticCoreError
 
         try:
-            ss[START if name == "from" else GOAL] = pipeline.parse_latlng(raw, name)
+            ss[START if name == "from" else GOAL] = geo.parse_latlng(raw, name)
         except ArcticCoreError as exc:
             raise ValueError(str(exc)) from None
     elif name in ("day", "depart"):

@@ -15,7 +15,7 @@ from typing import Any
 
 import streamlit as st
 
-from arctic_core import pipeline, viz
+from arctic_core import geo, pipeline, viz
 from arctic_core.config import WEIGHT_SPECS, ConcDirection, Weights
 from arctic_core.errors import ArcticCoreError
 from arctic_core.grid import aoi as aoi_mod
@@ -264,7 +264,7 @@ def _typed_endpoint(role: str, G: Any, aoi: Any) -> None:
     text = str(st.session_state.get(state.COORD_INPUT) or "")
     port = st.session_state.get(state.PORT_PICK)
     try:
-        point = pipeline.parse_latlng(text, role) if text.strip() else constants.PORTS.get(port)
+        point = geo.parse_latlng(text, role) if text.strip() else constants.PORTS.get(port)
     except ArcticCoreError as exc:
         state.put(state.MAP_MESSAGE, ("error", f"Coordinates: {exc}"))
         return

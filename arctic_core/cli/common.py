@@ -1,9 +1,9 @@
 """Options shared by the commands that define a routing instance, and their parsing into a RouteRequest.
 
-Also the checks every command makes before any work: output paths (:func:`check_out_path`),
-empty option values (:func:`nonempty`), positions (:func:`parse_point`), resolutions
-(:func:`check_res`), positive numbers (:func:`positive_number`), and the stderr progress line of
-long builds (:class:`ProgressLine`).
+Also the checks every command makes before any work: output paths (:func:`check_out_path`,
+:func:`check_can_create_files`), input files (:func:`input_file`), empty option values
+(:func:`nonempty`), positions (:func:`parse_point`), resolutions (:func:`check_res`), positive
+numbers (:func:`positive_number`), and the stderr progress line of long builds (:class:`ProgressLine`).
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
+from arctic_core import geo
 from arctic_core.config import WEIGHT_SPECS, ConcDirection, Weights
 from arctic_core.errors import InvalidInputError
 
@@ -80,27 +81,7 @@ def parse_point(text: str | None, option: str) -> tuple[float, float] | None:
     raw = nonempty(text, option, "a position LAT,LON such as 65.9,-169.0")
     if raw is None:
         return None
-    parts = [p.strip() for p in raw.split(",")]
-    try:
-        if len(parts) != 2:
-            raise ValueError
-        lat, lng = (float(p) for p in parts)
-    except ValueError:
-        msg = f"{option} must look like LAT,LON in decimal degrees (e.g. 65.9,-169.0), got {text!r}"
-        raise InvalidInputError(msg) from None
-    if not (math.isfinite(lat) and math.isfinite(lng)):
-        msg = f"{option} must be finite numbers LAT,LON, got {text!r}"
-        raise InvalidInputError(msg)
-    if not -90.0 <= lat <= 90.0:
-        hint = " (the order is LAT,LON: were they swapped?)" if -90.0 <= lng <= 90.0 < abs(lat) <= 180.0 else ""
-        msg = f"{option} latitude {lat:g} is outside -90..90{hint}"
-        raise InvalidInputError(msg)
-    if not -180.0 <= lng <= 180.0:
-        east = (lng + 180.0) % 360.0 - 180.0
-        msg = (f"{option} longitude {lng:g} is outside -180..180; write it as {east:g} "
-               "(east positive, west negative)")
-        raise InvalidInputError(msg)
-    return lat, lng
+    return geo.parse_latlng(raw, option)
 
 
 def check_out_path(path: str | os.PathLike[str] | None, option: str,
@@ -149,16 +130,39 @@ def check_out_path(path: str | os.PathLike[str] | None, option: str,
         msg = (f"{option} {text!r} is not a regular file (a device, pipe or socket); "
                "give the name of a file in a writable folder")
         raise InvalidInputError(msg)
+    check_can_create_files(parent, f"{option} {text!r}", prefix=f".{p.name}.")
+    return p
+
+
+def check_can_create_files(folder: Path, subject: str, *, prefix: str) -> None:
+    """Create and remove a probe file in ``folder``; InvalidInputError about ``subject`` when that fails.
+
+    The probe is named ``prefix``...``.probe``. It fails e.g. under ``/proc``, in a read-only
+    folder or without permission.
+    """
     try:
-        fd, probe = tempfile.mkstemp(dir=parent, prefix=f".{p.name}.", suffix=".probe")
+        fd, probe = tempfile.mkstemp(dir=folder, prefix=prefix, suffix=".probe")
     except OSError as exc:
-        msg = (f"{option} {text!r}: cannot create files in {str(parent)!r} ({exc.strerror or exc}); "
+        msg = (f"{subject}: cannot create files in {str(folder)!r} ({exc.strerror or exc}); "
                "choose a writable folder")
         raise InvalidInputError(msg) from None
     os.close(fd)
     with contextlib.suppress(OSError):
         os.unlink(probe)
-    return p
+
+
+def input_file(value: str | None, option: str, what: str) -> str | None:
+    """``value`` stripped when it names an existing file, None when the option was not given.
+
+    Refused, with ``what`` saying what to give: an empty or blank value, a missing path, a
+    directory (or anything else that is not a file).
+    """
+    text = nonempty(value, option, what)
+    if text is not None and not Path(text).is_file():
+        problem = " is not a file (a directory?)" if Path(text).exists() else ": file not found"
+        msg = f"{option} {text!r}{problem}; give {what}"
+        raise InvalidInputError(msg)
+    return text
 
 
 class ProgressLine:
@@ -229,6 +233,16 @@ def progress_to_stderr() -> Iterator[ProgressLine]:
         line.close()
 
 
+def add_data_options(p: argparse.ArgumentParser | argparse._ArgumentGroup, *, data_option: bool = True) -> None:
+    """``--data`` (unless the command takes the file as an argument), ``--var-map`` and ``--date``."""
+    if data_option:
+        p.add_argument("--data", default=None, metavar="FILE.nc",
+                       help="CMEMS-style NetCDF (default: embedded scenario)")
+    p.add_argument("--var-map", default=None, metavar="NAME=CMEMS_NAME,...",
+                   help="variable names of other products, e.g. cice=siconc,hice=sithick")
+    p.add_argument("--date", default=None, metavar="YYYY-MM-DD", help="day of the data (default: the first)")
+
+
 def add_instance_options(p: argparse.ArgumentParser) -> None:
     """The options that define a routing instance (shared by route, export-problem, compare)."""
     g = p.add_argument_group("instance")
@@ -237,14 +251,7 @@ def add_instance_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--from", dest="start", default=None, metavar="LAT,LON", help="start point (default: the AOI's)")
     g.add_argument("--to", dest="goal", default=None, metavar="LAT,LON", help="goal point (default: the AOI's)")
     g.add_argument("--res", type=int, default=5, help=RES_HELP)
-    g.add_argument("--data", default=None, metavar="FILE.nc", help="CMEMS-style NetCDF (default: embedded scenario)")
-    g.add_argument(
-        "--var-map",
-        default=None,
-        metavar="NAME=CMEMS_NAME,...",
-        help="variable names of other products, e.g. cice=siconc,hice=sithick",
-    )
-    g.add_argument("--date", default=None, metavar="YYYY-MM-DD", help="day of the data (default: the first)")
+    add_data_options(g)
     g.add_argument("--snap-km", type=float, default=50.0, help="max distance to snap start/goal to a sea cell (km)")
     names = ", ".join(s.name for s in WEIGHT_SPECS)
     g.add_argument(
@@ -310,15 +317,8 @@ def parse_weights(text: str | None, conc_direction: str | None = None) -> Weight
 def check_aoi_args(args: argparse.Namespace) -> tuple[str | None, str | None]:
     """(preset, aoi path) of ``--preset`` / ``--aoi``: no empty values, an existing AOI file."""
     preset = nonempty(args.preset, "--preset", "a preset name (nsr, small, medium, large)")
-    aoi = nonempty(args.aoi, "--aoi", "the path of a GeoJSON polygon")
+    aoi = input_file(args.aoi, "--aoi", "the path of a GeoJSON polygon")
     if aoi is not None:
-        p = Path(aoi)
-        if not p.exists():
-            msg = f"--aoi {aoi!r}: file not found; give the path of a GeoJSON polygon"
-            raise InvalidInputError(msg)
-        if not p.is_file():
-            msg = f"--aoi {aoi!r} is not a file (a directory?); give the path of a GeoJSON polygon"
-            raise InvalidInputError(msg)
         return None, aoi
     return preset, None
 
@@ -328,14 +328,7 @@ def check_data_args(args: argparse.Namespace) -> tuple[str | None, str | None, s
     data = nonempty(args.data, "--data", "the path of a NetCDF file")
     var_map = nonempty(args.var_map, "--var-map", "FILE_NAME=CMEMS_NAME pairs such as cice=siconc,hice=sithick")
     date = nonempty(args.date, "--date", "a day YYYY-MM-DD of the data")
-    if data is not None:
-        p = Path(data)
-        if not p.exists():
-            msg = f"--data {data!r}: file not found; give the path of a NetCDF file"
-            raise InvalidInputError(msg)
-        if not p.is_file():
-            msg = f"--data {data!r} is not a file (a directory?); give the path of a NetCDF file"
-            raise InvalidInputError(msg)
+    input_file(data, "--data", "the path of a NetCDF file")  # after the emptiness checks of all three
     if var_map is not None:
         from arctic_core.data.icedata import parse_var_map
 

@@ -16,6 +16,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from arctic_core.cli.common import add_data_options
 from arctic_core.config import ConcDirection
 
 log = logging.getLogger(__name__)
@@ -153,12 +154,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 
     p = sub.add_parser("inspect", help="show the variables, dates, ranges and missing terms of a NetCDF file")
     p.add_argument("file", type=Path, metavar="FILE.nc")
-    p.add_argument(
-        "--var-map",
-        default=None,
-        metavar="FILE=CMEMS,...",
-        help="map file variables to CMEMS names, e.g. cice=siconc,hice=sithick",
-    )
+    add_data_options(p, data_option=False)
     p.add_argument("--group", default=None, help="NetCDF4 group holding the variables (default: detected)")
     p.add_argument(
         "--percentile",
@@ -166,7 +162,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         default=75.0,
         help="percentile of ice-covered values used as warning threshold, 1..99 (default 75)",
     )
-    p.add_argument("--date", default=None, metavar="YYYY-MM-DD", help="day for the thresholds (default: the first)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=cmd_inspect)
 

@@ -11,6 +11,7 @@ import numpy as np
 
 from arctic_core.cli.common import (
     RES_HELP,
+    add_data_options,
     add_instance_options,
     check_aoi_args,
     check_data_args,
@@ -346,9 +347,7 @@ def register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
                     help="add per-cell thickness_m, conc_frac, age_yr, snow_m, drift and no_data columns")
     gp.add_argument("--ice-class", default=None, metavar="CLASS",
                     help="with --features: also ice type, RIO and POLARIS operating level for this class")
-    gp.add_argument("--data", default=None, metavar="FILE.nc", help="ice data (default: embedded scenario)")
-    gp.add_argument("--var-map", default=None, metavar="NAME=CMEMS_NAME,...")
-    gp.add_argument("--date", default=None, metavar="YYYY-MM-DD", help="day of the data (default: the first)")
+    add_data_options(gp)
     gp.set_defaults(func=cmd_grid)
 
     wp = sub.add_parser("weights", help="list the cost-model weights, defaults and ranges")

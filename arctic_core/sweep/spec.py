@@ -11,7 +11,8 @@ from typing import Any
 
 from arctic_core.config import Weights
 from arctic_core.errors import ArcticCoreError, InvalidInputError
-from arctic_core.pipeline import RouteRequest, parse_latlng
+from arctic_core.geo import parse_latlng
+from arctic_core.pipeline import RouteRequest
 
 WEIGHT_NAMES = tuple(f.name for f in dataclasses.fields(Weights))
 #: Request fields a --vary NAME may set (besides any weight name), with the parser of one value.
