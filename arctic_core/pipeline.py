@@ -8,7 +8,7 @@ import logging
 import math
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -26,6 +26,9 @@ from arctic_core.routing.sailing import Voyage
 from arctic_core.routing.ship import CellShip, Objective
 from arctic_core.solvers.base import SolveResult
 from arctic_core.voyage.ice_classes import IceClass
+
+if TYPE_CHECKING:
+    from arctic_core.data.features import CellFeatures
 
 log = logging.getLogger(__name__)
 
@@ -94,15 +97,6 @@ def validate_latlng(v: Any, name: str) -> tuple[float, float]:
         msg = f"`{name}` ({lat}, {lng}) is out of range: latitude must be in -90..90, longitude in -180..180"
         raise InvalidInputError(msg)
     return lat, float(geo.wrap_lng(lng))
-
-
-def parse_latlng(text: str, name: str) -> tuple[float, float]:
-    """Parse 'LAT,LON' (as the CLI takes it)."""
-    parts = [p.strip() for p in str(text).split(",")]
-    if len(parts) != 2:
-        msg = f"`{name}` must look like LAT,LON (e.g. 65.9,-169.0), got {text!r}"
-        raise InvalidInputError(msg)
-    return validate_latlng(parts, name)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -377,7 +371,21 @@ def build_problem(request: RouteRequest) -> BuiltProblem:
     mt = file_mtime(request.data_path)
     F = cell_features(aoi, request.res, request.data_path, request.var_map, mt)
     timings["features"] = time.perf_counter() - t
+    return assemble_problem(request, aoi, G, F, started=t0, timings=timings)
+
+
+def assemble_problem(
+    request: RouteRequest, aoi: aoi_mod.AOI, G: graph.CellGraph, F: CellFeatures, *,
+    route_graph: graph.CellGraph | None = None, started: float | None = None, timings: dict[str, float] | None = None,
+) -> BuiltProblem:
+    """Stage 3 of :func:`build_problem` on stages already built: snap the endpoints, pick the day, derive the
+    thresholds, assess the ship, attach the costs.
+
+    ``route_graph`` is the graph routed on when ``request.neighbours == 18`` (built here when None);
+    ``started`` and ``timings`` carry the earlier stages' clock (a sweep worker passes neither).
+    """
     t = time.perf_counter()
+    timings = dict(timings or {})
     start_pt = request.start or aoi.start
     goal_pt = request.goal or aoi.goal
     if start_pt is None or goal_pt is None:
@@ -391,17 +399,21 @@ def build_problem(request: RouteRequest) -> BuiltProblem:
     day = day_index(F, request.date)
     values = F.day(day)
     w = request.weights
+    missing = frozenset(F.missing)
     th = costs.derive_thresholds(values, percentile=w.warn_percentile, conc_direction=w.conc_direction,
-                                 missing=frozenset(F.missing))
-    GR = wide_graph(aoi, request.res) if request.neighbours == 18 else G
+                                 missing=missing)
+    GR = G
+    if request.neighbours == 18:
+        GR = route_graph if route_graph is not None else wide_graph(aoi, request.res)
     ship = ship_mod.assess_ship(GR, values, vessel=request.vessel, ice_class=request.ice_class,
-                                buffer_rings=request.buffer_rings, missing=frozenset(F.missing))
+                                buffer_rings=request.buffer_rings, missing=missing)
     P = assemble.graph_to_problem(GR, values, start=s.node, goal=g.node, weights=w, thresholds=th,
                                   meta={"aoi": aoi.name, "date": str(F.dates[day]) if len(F.dates) else None},
                                   ship=ship, objective=request.objective)
     timings["costs"] = time.perf_counter() - t
     warns = [*F.warnings, *snap_warnings(G, aoi, s, "start"), *snap_warnings(G, aoi, g, "goal"), *th.warnings()]
-    return BuiltProblem(request, aoi, G, F, day, th, P, s, g, tuple(warns), time.perf_counter() - t0, timings,
+    total = time.perf_counter() - (t if started is None else started)
+    return BuiltProblem(request, aoi, G, F, day, th, P, s, g, tuple(warns), total, timings,
                         ship=ship, route_graph=GR)
 
 

@@ -56,42 +56,8 @@ def load_stages(key: tuple[Any, ...]) -> Stages:
 
 
 def build_with(request: pipeline.RouteRequest, st: Stages) -> pipeline.BuiltProblem:
-    """``pipeline.build_problem`` on stages handed over (scattered) instead of this process's caches.
-
-    Mirrors the cost stage of :func:`arctic_core.pipeline.build_problem` step by step; the sweep
-    tests check both give the same routes.
-    """
-    from arctic_core.routing import assemble, costs
-    from arctic_core.routing import ship as ship_mod
-
-    t0 = time.perf_counter()
-    aoi, G, F = st.aoi, st.graph, st.features
-    start_pt, goal_pt = request.start or aoi.start, request.goal or aoi.goal
-    if start_pt is None or goal_pt is None:
-        msg = f"AOI '{aoi.name}' has no default start/goal; give --from LAT,LON and --to LAT,LON"
-        raise InvalidInputError(msg)
-    s = pipeline.snap_point(G, aoi, start_pt, "start", request.snap_km)
-    g = pipeline.snap_point(G, aoi, goal_pt, "goal", request.snap_km)
-    if s.node == g.node:
-        msg = f"start and goal both snap to the same sea cell {s.cell}; choose points farther apart"
-        raise InvalidInputError(msg)
-    day = pipeline.day_index(F, request.date)
-    values = F.day(day)
-    w = request.weights
-    missing = frozenset(F.missing)
-    th = costs.derive_thresholds(values, percentile=w.warn_percentile, conc_direction=w.conc_direction,
-                                 missing=missing)
-    GR = st.wide if request.neighbours == 18 else G
-    ship = ship_mod.assess_ship(GR, values, vessel=request.vessel, ice_class=request.ice_class,
-                                buffer_rings=request.buffer_rings, missing=missing)
-    P = assemble.graph_to_problem(GR, values, start=s.node, goal=g.node, weights=w, thresholds=th,
-                                  meta={"aoi": aoi.name, "date": str(F.dates[day]) if len(F.dates) else None},
-                                  ship=ship, objective=request.objective)
-    warns = [*F.warnings, *pipeline.snap_warnings(G, aoi, s, "start"), *pipeline.snap_warnings(G, aoi, g, "goal"),
-             *th.warnings()]
-    dt_s = time.perf_counter() - t0
-    return pipeline.BuiltProblem(request, aoi, G, F, day, th, P, s, g, tuple(warns), dt_s, {"costs": dt_s},
-                                 ship=ship, route_graph=GR)
+    """``pipeline.build_problem`` on stages handed over (scattered) instead of this process's caches."""
+    return pipeline.assemble_problem(request, st.aoi, st.graph, st.features, route_graph=st.wide)
 
 
 # ----------------------------------------------------------------------------- one run
