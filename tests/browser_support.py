@@ -21,7 +21,7 @@ import subprocess
 import sys
 import time
 import urllib.request
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -52,22 +52,37 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def wait_healthy(base: str, proc: subprocess.Popen[bytes], timeout_s: float = 90.0) -> float:
-    """Poll Streamlit's health endpoint until it answers ok; returns when it did (perf_counter)."""
+def poll_until(check: Callable[[], Any], timeout_s: float, failure: str, interval_s: float = 0.05) -> Any:
+    """Call ``check`` until it returns something truthy (returned); TimeoutError ``failure`` after ``timeout_s``.
+
+    An exception from ``check`` counts as not yet, except RuntimeError, which ends the wait.
+    """
     deadline = time.perf_counter() + timeout_s
     while time.perf_counter() < deadline:
+        try:
+            value = check()
+        except RuntimeError:
+            raise
+        except Exception:
+            value = None
+        if value:
+            return value
+        time.sleep(interval_s)
+    msg = f"{failure} within {timeout_s} s"
+    raise TimeoutError(msg)
+
+
+def wait_healthy(base: str, proc: subprocess.Popen[bytes], timeout_s: float = 90.0) -> float:
+    """Poll Streamlit's health endpoint until it answers ok; returns when it did (perf_counter)."""
+
+    def healthy() -> float | None:
         if proc.poll() is not None:
             msg = f"streamlit exited early with code {proc.returncode}"
             raise RuntimeError(msg)
-        try:
-            with urllib.request.urlopen(f"{base}/_stcore/health", timeout=1) as r:
-                if r.status == 200:
-                    return time.perf_counter()
-        except OSError:
-            pass
-        time.sleep(0.05)
-    msg = f"streamlit did not become healthy within {timeout_s} s"
-    raise TimeoutError(msg)
+        with urllib.request.urlopen(f"{base}/_stcore/health", timeout=1) as r:
+            return time.perf_counter() if r.status == 200 else None
+
+    return poll_until(healthy, timeout_s, "streamlit did not become healthy")
 
 
 @contextlib.contextmanager
@@ -124,16 +139,16 @@ def ice_pixel_fraction(png: bytes) -> float:
 def map_frame(page: Any, timeout_s: float = 60.0) -> Any:
     """The map component's frame (waits until it is attached and its script has set ``window.__deckmap``)."""
     page.locator(MAP_FRAME).first.wait_for(state="attached", timeout=timeout_s * 1000)
-    deadline = time.perf_counter() + timeout_s
-    while time.perf_counter() < deadline:
+
+    def ready() -> Any:
         for f in page.frames:
             if "/component/ui.deckmap.deckmap/" in f.url:
                 with contextlib.suppress(Exception):
                     if f.evaluate("() => !!window.__deckmap"):
                         return f
-        time.sleep(0.1)
-    msg = f"no map frame within {timeout_s} s"
-    raise TimeoutError(msg)
+        return None
+
+    return poll_until(ready, timeout_s, "no map frame", interval_s=0.1)
 
 
 def map_state(frame: Any) -> dict[str, Any]:
@@ -161,18 +176,13 @@ def wait_redrawn(frame: Any, previous_revision: str | None, timeout_s: float = 3
 
 def wait_map_drawn(page: Any, timeout_s: float = 60.0, min_fraction: float = 0.03) -> float:
     """Wait until the deck canvas shows ice hexagons; returns when (perf_counter)."""
-    deadline = time.perf_counter() + timeout_s
     canvas = page.locator(DECK_CANVAS).first
     canvas.wait_for(state="visible", timeout=timeout_s * 1000)
-    while time.perf_counter() < deadline:
-        try:
-            if ice_pixel_fraction(canvas.screenshot(timeout=5000)) >= min_fraction:
-                return time.perf_counter()
-        except Exception:
-            pass
-        time.sleep(0.1)
-    msg = f"no ice hexagons drawn on the map within {timeout_s} s"
-    raise TimeoutError(msg)
+
+    def drawn() -> float | None:
+        return time.perf_counter() if ice_pixel_fraction(canvas.screenshot(timeout=5000)) >= min_fraction else None
+
+    return poll_until(drawn, timeout_s, "no ice hexagons drawn on the map", interval_s=0.1)
 
 
 def mercator_px(

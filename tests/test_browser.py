@@ -3,9 +3,12 @@ and its legs; the globe view; a weight change redraws the route without re-sendi
 
 from __future__ import annotations
 
+import contextlib
 import re
 import time
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -66,88 +69,82 @@ def _targets(width: float, height: float) -> list[tuple[str, float, float]]:
     return [(h3.int_to_str(int(G.cells[i])), float(xy[i, 0]), float(xy[i, 1])) for i in picks]
 
 
-def test_click_two_hexes_and_run_exact(tmp_path: Path) -> None:
-    ARTIFACTS.mkdir(exist_ok=True)
+@contextlib.contextmanager
+def _dashboard(tmp_path: Path, height: int) -> Iterator[tuple[str, Any]]:
+    """A fresh dashboard server and one Chromium page of 1440 x ``height`` px: yields (base URL, page)."""
     with running_app(log_path=tmp_path / "streamlit.log") as (base, proc, _), playwright_api.sync_playwright() as p:
         wait_healthy(base, proc)
         browser = launch_chromium(p)
-        page = browser.new_page(viewport={"width": 1440, "height": 1000})
         try:
-            page.goto(f"{base}/?preset={PRESET}&view=flat")
-            wait_map_drawn(page)
-            wait_idle(page)
-            box = page.locator(DECK_CANVAS).first.bounding_box()
-            assert box is not None
-            (start_cell, sx, sy), (goal_cell, gx, gy) = _targets(box["width"], box["height"])
-            _click_until(page, sx, sy, f"Start set to sea cell {start_cell}")
-            _click_until(page, gx, gy, f"Goal set to sea cell {goal_cell}")
-            page.get_by_role("button", name="Run and keep").click()
-            page.get_by_text(re.compile(r"Run #1 exact")).wait_for(timeout=60_000)
-            wait_idle(page)
-            body = page.inner_text("body")
-            for label in ("Objective", "Gap to optimum", "Selected nodes", "Distance", "Zigzag", "CO2", "Solve time",
-                          "ETA", "Sailing time", "Fuel", "CO2 (fuel)", "Worst RIO"):
-                assert label in body
-            assert re.search(r"\d+ km", body), "no route distance shown"
-            assert "Traceback" not in body
-            wait_idle(page)
-            downloads = page.locator("[data-testid='stDownloadButton']").all_inner_texts()
-            assert {"RTZ", "GPX", "CSV", "GeoJSON"} <= {t.strip() for t in downloads}, downloads
-            wait_idle(page)
-            page.locator(DECK_CANVAS).first.scroll_into_view_if_needed()
-            wait_map_drawn(page)
-            page.screenshot(path=str(ARTIFACTS / "dashboard_flat_route.png"), full_page=True)
-            canvas_png = page.locator(DECK_CANVAS).first.screenshot()
-            assert _route_pixels(canvas_png) > 20, "the route line is not drawn on the map"
-            assert not map_state(map_frame(page))["errors"]
+            yield base, browser.new_page(viewport={"width": 1440, "height": height})
         finally:
             browser.close()
+
+
+def test_click_two_hexes_and_run_exact(tmp_path: Path) -> None:
+    ARTIFACTS.mkdir(exist_ok=True)
+    with _dashboard(tmp_path, 1000) as (base, page):
+        page.goto(f"{base}/?preset={PRESET}&view=flat")
+        wait_map_drawn(page)
+        wait_idle(page)
+        box = page.locator(DECK_CANVAS).first.bounding_box()
+        assert box is not None
+        (start_cell, sx, sy), (goal_cell, gx, gy) = _targets(box["width"], box["height"])
+        _click_until(page, sx, sy, f"Start set to sea cell {start_cell}")
+        _click_until(page, gx, gy, f"Goal set to sea cell {goal_cell}")
+        page.get_by_role("button", name="Run and keep").click()
+        page.get_by_text(re.compile(r"Run #1 exact")).wait_for(timeout=60_000)
+        wait_idle(page)
+        body = page.inner_text("body")
+        for label in ("Objective", "Gap to optimum", "Selected nodes", "Distance", "Zigzag", "CO2", "Solve time",
+                      "ETA", "Sailing time", "Fuel", "CO2 (fuel)", "Worst RIO"):
+            assert label in body
+        assert re.search(r"\d+ km", body), "no route distance shown"
+        assert "Traceback" not in body
+        wait_idle(page)
+        downloads = page.locator("[data-testid='stDownloadButton']").all_inner_texts()
+        assert {"RTZ", "GPX", "CSV", "GeoJSON"} <= {t.strip() for t in downloads}, downloads
+        wait_idle(page)
+        page.locator(DECK_CANVAS).first.scroll_into_view_if_needed()
+        wait_map_drawn(page)
+        page.screenshot(path=str(ARTIFACTS / "dashboard_flat_route.png"), full_page=True)
+        canvas_png = page.locator(DECK_CANVAS).first.screenshot()
+        assert _route_pixels(canvas_png) > 20, "the route line is not drawn on the map"
+        assert not map_state(map_frame(page))["errors"]
 
 
 def test_globe_view_renders(tmp_path: Path) -> None:
     ARTIFACTS.mkdir(exist_ok=True)
-    with running_app(log_path=tmp_path / "streamlit.log") as (base, proc, _), playwright_api.sync_playwright() as p:
-        wait_healthy(base, proc)
-        browser = launch_chromium(p)
-        page = browser.new_page(viewport={"width": 1440, "height": 900})
-        try:
-            page.goto(f"{base}/?view=globe")
-            wait_map_drawn(page)
-            page.get_by_text("Live exact route").first.wait_for(timeout=30_000)
-            wait_idle(page)
-            page.screenshot(path=str(ARTIFACTS / "dashboard_globe.png"), full_page=False)
-            assert ice_pixel_fraction(page.locator(DECK_CANVAS).first.screenshot()) > 0.05
-        finally:
-            browser.close()
+    with _dashboard(tmp_path, 900) as (base, page):
+        page.goto(f"{base}/?view=globe")
+        wait_map_drawn(page)
+        page.get_by_text("Live exact route").first.wait_for(timeout=30_000)
+        wait_idle(page)
+        page.screenshot(path=str(ARTIFACTS / "dashboard_globe.png"), full_page=False)
+        assert ice_pixel_fraction(page.locator(DECK_CANVAS).first.screenshot()) > 0.05
 
 
 def test_weight_change_redraws_the_route_without_resending_the_ice_layer(tmp_path: Path) -> None:
     """Websocket frames of a weight change: the new route and metrics, never the ice layer again."""
     frames: list[tuple[float, int]] = []
-    with running_app(log_path=tmp_path / "streamlit.log") as (base, proc, _), playwright_api.sync_playwright() as p:
-        wait_healthy(base, proc)
-        browser = launch_chromium(p)
-        page = browser.new_page(viewport={"width": 1440, "height": 1000})
+    with _dashboard(tmp_path, 1000) as (base, page):
         page.on("websocket", lambda ws: ws.on("framereceived", lambda data: frames.append((time.time(), len(data)))))
-        try:
-            page.goto(f"{base}/?preset={PRESET}&view=flat")
-            wait_map_drawn(page)
-            frame = map_frame(page)
-            page.locator(".st-key-w-group").get_by_text("Geometry").click()
-            wait_idle(page)
-            first = map_state(frame)
-            assert first["baseLoads"] == 1 and first["lastDrawn"] is not None
-            base_frame = max(n for _, n in frames)  # the first map: the ice layer
-            n0 = len(frames)
-            slider = page.locator(".st-key-w-W_dist input[type=range]").first
-            slider.focus()
-            page.keyboard.press("End")  # W_dist 1 -> 10: a new route
-            drawn = wait_redrawn(frame, first["lastDrawn"]["revision"])
-            wait_idle(page)
-            after = map_state(frame)
-            sent = [n for _, n in frames[n0:]]
-        finally:
-            browser.close()
+        page.goto(f"{base}/?preset={PRESET}&view=flat")
+        wait_map_drawn(page)
+        frame = map_frame(page)
+        page.locator(".st-key-w-group").get_by_text("Geometry").click()
+        wait_idle(page)
+        first = map_state(frame)
+        assert first["baseLoads"] == 1 and first["lastDrawn"] is not None
+        base_frame = max(n for _, n in frames)  # the first map: the ice layer
+        n0 = len(frames)
+        slider = page.locator(".st-key-w-W_dist input[type=range]").first
+        slider.focus()
+        page.keyboard.press("End")  # W_dist 1 -> 10: a new route
+        drawn = wait_redrawn(frame, first["lastDrawn"]["revision"])
+        wait_idle(page)
+        after = map_state(frame)
+        sent = [n for _, n in frames[n0:]]
     assert drawn["overlay"] != first["lastDrawn"]["overlay"], "the route on the map did not change"
     assert after["baseLoads"] == 1, "the map frame loaded the ice layer again"
     assert after["overlayLoads"] > first["overlayLoads"]

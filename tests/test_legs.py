@@ -73,13 +73,20 @@ def _check_legs(legs: Legs, route: np.ndarray, is_open) -> None:
             assert is_open(crossed).all()
 
 
-def test_straight_open_water_collapses_to_one_leg() -> None:
-    c0, sea = _disk(75.0, 170.0, 30)
-    ring = h3i.grid_ring(c0, 20)
-    start, goal = ring[0], ring[len(ring) // 2 + 7]
-    route = _route(sea, start, goal)
+def _open_water_crossing(k: int, ring_k: int, past_opposite: int) -> tuple[np.ndarray, np.ndarray, Legs]:
+    """A disk of ``k`` rings of open water, the cell route between two cells of ring ``ring_k`` (the second
+    ``past_opposite`` cells past the first's opposite), and its legs, which must be one great circle."""
+    c0, sea = _disk(75.0, 170.0, k)
+    ring = h3i.grid_ring(c0, ring_k)
+    route = _route(sea, ring[0], ring[len(ring) // 2 + past_opposite])
     legs = simplify_legs(route, is_open=_member(sea), res=RES)
     assert len(legs.idx) == 2
+    return sea, route, legs
+
+
+def test_straight_open_water_collapses_to_one_leg() -> None:
+    _, route, legs = _open_water_crossing(30, 20, 7)
+    start, goal = int(route[0]), int(route[-1])
     pa, pb = h3i.cell_to_latlng(start), h3i.cell_to_latlng(goal)
     gc = float(geo.haversine_km(pa[0], pa[1], pb[0], pb[1]))
     assert legs.total_km <= _route_km(route)
@@ -103,12 +110,7 @@ def test_route_around_land_never_crosses_it() -> None:
 
 
 def test_severity_refuses_a_shortcut_through_worse_ice() -> None:
-    c0, sea = _disk(75.0, 170.0, 12)
-    ring = h3i.grid_ring(c0, 9)
-    start, goal = ring[0], ring[len(ring) // 2 + 4]
-    route = _route(sea, start, goal)
-    plain = simplify_legs(route, is_open=_member(sea), res=RES)
-    assert len(plain.idx) == 2
+    sea, route, plain = _open_water_crossing(12, 9, 4)
     # put thick ice on one cell the straight leg crosses but the cell route does not visit
     off_route = [c for c in plain.crossed.tolist() if c not in set(route.tolist())]
     assert off_route

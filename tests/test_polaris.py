@@ -65,31 +65,25 @@ def test_thickness_already_ice_covered() -> None:
     assert float(rio(0.5, 0.2, None, "none")) == pytest.approx(5.0)
 
 
-def test_heavy_multi_year_pc3_is_exactly_elevated() -> None:
-    # 3 m at 10/10, 3 years old -> heavy MY, PC3 RIV -1 -> RIO -10 -> still elevated, 5 kn
-    cells = assess_cells(1.0, 3.0, 3.0, "PC3")
-    assert int(cells.ice_type) == IceType.HEAVY_MULTI_YEAR
-    assert float(cells.rio) == pytest.approx(-10.0)
-    assert int(cells.level) == OperatingLevel.ELEVATED
-    assert float(cells.speed_limit_kn) == 5.0
-
-
-def test_light_multi_year_pc4() -> None:
-    # 1.8 m cell mean at 0.9 -> 2.0 m floes, age 2.5 -> light MY, PC4 RIV -1 -> 10 * (0.1 * 3 - 0.9) = -6
-    cells = assess_cells(0.9, 1.8, 2.5, "PC4")
-    assert int(cells.ice_type) == IceType.LIGHT_MULTI_YEAR
-    assert float(cells.rio) == pytest.approx(-6.0)
-    assert int(cells.level) == OperatingLevel.ELEVATED
-    assert float(cells.speed_limit_kn) == 5.0
-
-
-def test_second_year_ia_super_is_closed() -> None:
-    # 1.5 m floes aged 1.2 yr -> second-year, IA Super RIV -3 -> 10 * (0.4 * 3 - 0.6 * 3) = -6 -> special
-    cells = assess_cells(0.6, 1.5, 1.2, "IA Super", thickness_is_cell_mean=False)
-    assert int(cells.ice_type) == IceType.SECOND_YEAR
-    assert float(cells.rio) == pytest.approx(-6.0)
-    assert int(cells.level) == OperatingLevel.SPECIAL
-    assert float(cells.speed_limit_kn) == 0.0
+@pytest.mark.parametrize(
+    ("conc", "thick", "age", "ice_class", "cell_mean", "kind", "want_rio", "level", "limit_kn"),
+    [
+        # 3 m at 10/10, 3 years old -> heavy MY, PC3 RIV -1 -> RIO -10 -> still elevated, 5 kn
+        (1.0, 3.0, 3.0, "PC3", True, IceType.HEAVY_MULTI_YEAR, -10.0, OperatingLevel.ELEVATED, 5.0),
+        # 1.8 m cell mean at 0.9 -> 2.0 m floes, age 2.5 -> light MY, PC4 RIV -1 -> 10 * (0.1 * 3 - 0.9) = -6
+        (0.9, 1.8, 2.5, "PC4", True, IceType.LIGHT_MULTI_YEAR, -6.0, OperatingLevel.ELEVATED, 5.0),
+        # 1.5 m floes aged 1.2 yr -> second-year, IA Super RIV -3 -> 10 * (0.4 * 3 - 0.6 * 3) = -6 -> special
+        (0.6, 1.5, 1.2, "IA Super", False, IceType.SECOND_YEAR, -6.0, OperatingLevel.SPECIAL, 0.0),
+    ],
+    ids=["heavy-MY-PC3-elevated", "light-MY-PC4-elevated", "second-year-IA-Super-closed"],
+)
+def test_old_ice_cases(conc: float, thick: float, age: float, ice_class: str, cell_mean: bool, kind: IceType,
+                       want_rio: float, level: OperatingLevel, limit_kn: float) -> None:
+    cells = assess_cells(conc, thick, age, ice_class, thickness_is_cell_mean=cell_mean)
+    assert int(cells.ice_type) == kind
+    assert float(cells.rio) == pytest.approx(want_rio)
+    assert int(cells.level) == level
+    assert float(cells.speed_limit_kn) == limit_kn
 
 
 def test_without_age_old_ice_falls_back_to_thick_first_year() -> None:

@@ -6,6 +6,7 @@ import importlib.resources
 import json
 import os
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from datetime import UTC, datetime, timedelta, timezone
 from pathlib import Path
 
@@ -392,32 +393,31 @@ def _leftovers(directory: Path, keep: set[str]) -> list[str]:
     return sorted(p.name for p in directory.iterdir() if p.name not in keep)
 
 
-def test_failed_replace_keeps_the_old_file_and_no_temp_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    target = tmp_path / "route.rtz"
+@pytest.mark.parametrize(
+    ("name", "os_call", "error", "write", "match"),
+    [
+        ("route.rtz", "replace", OSError(28, "No space left on device"), lambda t: write_route(sample_route(), t),
+         r"route\.rtz: cannot write the file \(No space left on device\)"),
+        ("plan.csv", "fsync", OSError(5, "Input/output error"), lambda t: atomic.atomic_write_text(t, "new"),
+         "Input/output error"),
+    ],
+    ids=["replace-fails", "fsync-fails"],
+)
+def test_failed_os_call_keeps_the_old_file_and_no_temp_file(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name: str, os_call: str, error: OSError,
+    write: Callable[[Path], object], match: str,
+) -> None:
+    target = tmp_path / name
     target.write_bytes(b"previous content")
 
-    def refuse(src: object, dst: object) -> None:
-        raise OSError(28, "No space left on device")
+    def fail(*_args: object) -> None:
+        raise error
 
-    monkeypatch.setattr(atomic.os, "replace", refuse)
-    with pytest.raises(InvalidInputError, match=r"route\.rtz: cannot write the file \(No space left on device\)"):
-        write_route(sample_route(), target)
+    monkeypatch.setattr(atomic.os, os_call, fail)
+    with pytest.raises(InvalidInputError, match=match):
+        write(target)
     assert target.read_bytes() == b"previous content"
-    assert _leftovers(tmp_path, {"route.rtz"}) == []
-
-
-def test_failed_fsync_keeps_the_old_file_and_no_temp_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    target = tmp_path / "plan.csv"
-    target.write_bytes(b"old")
-
-    def broken(fd: int) -> None:
-        raise OSError(5, "Input/output error")
-
-    monkeypatch.setattr(atomic.os, "fsync", broken)
-    with pytest.raises(InvalidInputError, match="Input/output error"):
-        atomic.atomic_write_text(target, "new")
-    assert target.read_bytes() == b"old"
-    assert _leftovers(tmp_path, {"plan.csv"}) == []
+    assert _leftovers(tmp_path, {name}) == []
 
 
 def test_failing_serialisation_never_touches_the_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -416,7 +416,7 @@ def cell_centroids_fast(cells: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
     Parameters
     ----------
     cells
-        H3 cell ids (uint64), sorted and unique, all of one resolution.
+        H3 cell ids, as for :func:`neighbor_arcs`.
 
     Returns
     -------
@@ -427,7 +427,7 @@ def cell_centroids_fast(cells: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
     Raises
     ------
     InvalidInputError
-        If the cells are not sorted and unique, or not H3 cell ids of one resolution.
+        As for :func:`neighbor_arcs`.
     """
     c, res = _check_cells(cells)
     n = len(c)

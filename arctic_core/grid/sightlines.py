@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from itertools import chain, repeat
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import h3
 import h3.api.basic_int as h3i
@@ -42,34 +43,26 @@ class _CellShapes:
         self._disk: dict[int, tuple[int, ...]] = {}
         self._boundary: dict[int, tuple[tuple[float, float], ...]] = {}
 
-    def _trim(self) -> None:
-        if len(self._disk) > self.max_cells:
-            self._disk.clear()
-        if len(self._boundary) > self.max_cells:
-            self._boundary.clear()
+    def _lookup(self, cache: dict[int, Any], cells: CellArray, compute: Callable[[int], Any]) -> list[Any]:
+        """``compute(c)`` of every cell, from ``cache`` where known (the cache is emptied when full)."""
+        if len(cache) > self.max_cells:
+            cache.clear()
+        out = []
+        for c in cells.tolist():
+            v = cache.get(c)
+            if v is None:
+                v = cache[c] = compute(c)
+            out.append(v)
+        return out
 
     def disk_union(self, cells: CellArray) -> CellArray:
         """Sorted unique union of the 1-ring disks (cell included) of ``cells``."""
-        self._trim()
-        cache = self._disk
-        rings = []
-        for c in cells.tolist():
-            r = cache.get(c)
-            if r is None:
-                r = cache[c] = tuple(h3i.grid_disk(c, 1))
-            rings.append(r)
+        rings = self._lookup(self._disk, cells, lambda c: tuple(h3i.grid_disk(c, 1)))
         return np.unique(np.fromiter(chain.from_iterable(rings), dtype=np.uint64))
 
     def boundaries(self, cells: CellArray) -> tuple[IntArray, FloatArray]:
         """Boundary vertices of ``cells`` as CSR: ``ptr`` (n + 1,) and unit vectors ``xyz`` (ptr[-1], 3)."""
-        self._trim()
-        cache = self._boundary
-        polys = []
-        for c in cells.tolist():
-            b = cache.get(c)
-            if b is None:
-                b = cache[c] = h3i.cell_to_boundary(c)
-            polys.append(b)
+        polys = self._lookup(self._boundary, cells, h3i.cell_to_boundary)
         counts = np.fromiter(map(len, polys), dtype=np.int64, count=len(polys))
         ll = np.fromiter(chain.from_iterable(chain.from_iterable(polys)), dtype=np.float64, count=2 * int(counts.sum()))
         ll = ll.reshape(-1, 2)

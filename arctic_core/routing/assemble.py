@@ -95,35 +95,18 @@ def graph_to_problem(
     if ship is not None:
         info["ship"] = ship.summary()
     return RoutingProblem(
-        cells=G.cells,
-        lat=G.lat,
-        lng=G.lng,
-        arc_u=arc_u,
-        arc_v=arc_v,
-        arc_cost=arc_cost,
-        arc_km=arc_km,
-        turn_a=turn_a,
-        turn_b=turn_b,
-        turn_w=tw,
-        start=int(start),
-        goal=int(goal),
-        L_min=weights.L_min,
-        L_max=weights.L_max,
-        W_len=weights.W_len,
-        arc_terms=terms,
-        meta=info,
+        cells=G.cells, lat=G.lat, lng=G.lng,
+        arc_u=arc_u, arc_v=arc_v, arc_cost=arc_cost, arc_km=arc_km,
+        turn_a=turn_a, turn_b=turn_b, turn_w=tw,
+        start=int(start), goal=int(goal),
+        L_min=weights.L_min, L_max=weights.L_max, W_len=weights.W_len,
+        arc_terms=terms, meta=info,
     )
 
 
 def paper_terms(
-    G: CellGraph,
-    cell_values: Mapping[str, FloatArray],
-    *,
-    start: int,
-    goal: int,
-    weights: Weights,
-    thresholds: costs.Thresholds,
-    ship: CellShip | None = None,
+    G: CellGraph, cell_values: Mapping[str, FloatArray], *, start: int, goal: int, weights: Weights,
+    thresholds: costs.Thresholds, ship: CellShip | None = None,
 ) -> dict[str, FloatArray]:
     """The paper's per-arc cost terms of every arc of ``G`` (plus the POLARIS term with an ice class)."""
     ac = costs.arc_costs(

@@ -290,33 +290,18 @@ def build_cqm(
 
     vt = [cqm.vartype(x) for x in cqm.variables]
     size = ModelSize(
-        nodes=len(nodes),
-        arcs=len(arcs),
-        binary=sum(t is dimod.BINARY for t in vt),
-        integer=sum(t is dimod.INTEGER for t in vt),
+        nodes=len(nodes), arcs=len(arcs),
+        binary=sum(t is dimod.BINARY for t in vt), integer=sum(t is dimod.INTEGER for t in vt),
         real=sum(t is dimod.REAL for t in vt),
-        variables=len(cqm.variables),
-        constraints=len(cqm.constraints),
-        quadratic_terms=len(turns),
-        slack_squares=len(slacks),
-        constraints_by_family=fam,
+        variables=len(cqm.variables), constraints=len(cqm.constraints), constraints_by_family=fam,
+        quadratic_terms=len(turns), slack_squares=len(slacks),
     )
     return RoutingModel(
-        problem=P,
-        cqm=cqm,
-        arcs=arcs,
-        turns=turns,
-        forbidden_turns=forbidden,
-        nodes=nodes,
-        x_labels=x_labels,
-        f_labels=f_labels,
-        flow_vartype=flow_vartype,
-        cycle_cuts=use_cuts,
-        length_slacks=tuple(slacks),
-        pruning=pruning,
-        size=size,
-        build_seconds=time.perf_counter() - t0,
-        notes=tuple(notes),
+        problem=P, cqm=cqm,
+        arcs=arcs, turns=turns, forbidden_turns=forbidden, nodes=nodes,
+        x_labels=x_labels, f_labels=f_labels, flow_vartype=flow_vartype,
+        cycle_cuts=use_cuts, length_slacks=tuple(slacks), pruning=pruning,
+        size=size, build_seconds=time.perf_counter() - t0, notes=tuple(notes),
     )
 
 

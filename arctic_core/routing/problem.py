@@ -209,21 +209,11 @@ class RoutingProblem:
 
         au, av, ac = au[order], av[order], ac[order]
         return cls(
-            cells=cells,
-            lat=lat,
-            lng=lng,
-            arc_u=au,
-            arc_v=av,
-            arc_cost=ac,
-            arc_km=haversine_km(lat[au], lng[au], lat[av], lng[av]),
-            turn_a=ta[torder],
-            turn_b=tb[torder],
-            turn_w=tw[torder],
-            start=start,
-            goal=goal,
-            L_min=int(data.get("L_min", 0)),
-            L_max=int(data.get("L_max", 0)),
-            W_len=float(data.get("W_len", 0.0)),
+            cells=cells, lat=lat, lng=lng,
+            arc_u=au, arc_v=av, arc_cost=ac, arc_km=haversine_km(lat[au], lng[au], lat[av], lng[av]),
+            turn_a=ta[torder], turn_b=tb[torder], turn_w=tw[torder],
+            start=start, goal=goal,
+            L_min=int(data.get("L_min", 0)), L_max=int(data.get("L_max", 0)), W_len=float(data.get("W_len", 0.0)),
             meta=dict(data.get("meta", {})),
         )
 
