@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -31,10 +32,23 @@ print(json.dumps({
 """
 
 
+def _source_modules() -> set[str]:
+    """The package's modules in the checkout, as wheel member names."""
+    return {p.relative_to(ROOT).as_posix() for p in (ROOT / "arctic_core").rglob("*.py")}
+
+
 def _build_wheel(out: Path) -> Path:
-    """Build the project's wheel into ``out`` (one test builds it: parallel builds would share build/)."""
+    """Build the project's wheel into ``out`` from a clean copy of the sources.
+
+    Building in the checkout would reuse its ``build/`` folder, whose stale copies of deleted modules
+    setuptools puts into the wheel again.
+    """
+    src = out.parent / "src"
+    shutil.copytree(ROOT / "arctic_core", src / "arctic_core", ignore=shutil.ignore_patterns("__pycache__", "*.nb[ci]"))
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        shutil.copy2(ROOT / name, src / name)
     proc = subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(out), str(ROOT)],
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(out), str(src)],
         capture_output=True, text=True, timeout=600, check=False,
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
@@ -50,6 +64,8 @@ def test_the_wheel_carries_its_data_and_routes_outside_the_checkout(tmp_path: Pa
             for r in (5, 6)} <= names
     assert "arctic_core/experiments/cli.py" in names  # the paper-experiment suite ships too
     assert not any(n.startswith(("tests/", "benchmarks/", "pages/", "ui/")) for n in names)
+    assert {n for n in names if n.startswith("arctic_core/") and n.endswith(".py")} == _source_modules()
+    assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
     target = tmp_path / "site"
     proc = subprocess.run(
         [sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheel)],
