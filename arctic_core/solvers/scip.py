@@ -45,6 +45,11 @@ class TurnFlow:
     in_rows: dict[str, list[int]]
 
 
+#: Seconds SCIP takes to free its model, per variable and constraint (measured 1.9-2.3 us on the 2-core test
+#: machine for the small and nsr turn-flow models, 0.12 M and 0.81 M items): held back from its time limit.
+FREE_S_PER_ITEM = 2.5e-6
+
+
 def sample_cqm(
     cqm: Any,
     *,
@@ -97,7 +102,8 @@ def sample_cqm(
     notes: list[str] = []
     if warm_start is not None:
         notes.append(_warm_start(m, flat, xs, extra, warm_start))
-    m.setParam("limits/time", run.built())
+    # freeing the model when this returns is inside the budget too
+    m.setParam("limits/time", max(0.01, run.built() - FREE_S_PER_ITEM * (m.getNVars() + m.getNConss())))
     if trajectory:
         events = (ps.SCIP_EVENTTYPE.BESTSOLFOUND, ps.SCIP_EVENTTYPE.NODESOLVED)
 
