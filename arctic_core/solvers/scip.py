@@ -11,6 +11,7 @@ import numpy as np
 from scipy.sparse.csgraph import dijkstra
 
 from arctic_core.errors import InfeasibleModelError
+from arctic_core.routing.recovery import route_rows_feasible
 from arctic_core.solvers.base import SampleRun, Solver, SolveResult, remaining_budget, require_model
 from arctic_core.solvers.miqp import FlatCQM, check_budget, flatten_cqm, infeasible_text, no_solution_text
 
@@ -212,14 +213,15 @@ def fewest_hops_sample(problem: RoutingProblem, model: RoutingModel) -> dict[str
     _, pred = dijkstra(G, directed=True, indices=P.start, unweighted=True, return_predecessors=True)
     if pred[P.goal] < 0:
         return None
-    route = [P.goal]
-    while route[-1] != P.start:
-        route.append(int(pred[route[-1]]))
+    back = [P.goal]
+    while back[-1] != P.start:
+        back.append(int(pred[back[-1]]))
+    route = np.asarray(back[::-1], dtype=np.int64)
     try:
-        sample = model.route_sample(route[::-1])
+        sample = model.route_sample(route)
     except Exception:
         return None
-    return sample if model.is_feasible(sample) else None
+    return sample if route_rows_feasible(model, sample, route) else None  # the rows a route can violate
 
 
 # ---------------------------------------------------------------------------- translation
