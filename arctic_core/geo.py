@@ -80,13 +80,6 @@ def from_xyz(xyz: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
     return np.degrees(np.arcsin(np.clip(v[..., 2], -1, 1))), np.degrees(np.arctan2(v[..., 1], v[..., 0]))
 
 
-def midpoint(
-    lat1: npt.ArrayLike, lng1: npt.ArrayLike, lat2: npt.ArrayLike, lng2: npt.ArrayLike
-) -> tuple[FloatArray, FloatArray]:
-    """Great-circle midpoints (lat, lng) in degrees."""
-    return from_xyz(to_xyz(lat1, lng1) + to_xyz(lat2, lng2))
-
-
 # ----------------------------------------------------------------------------- positions a user gives
 def check_lat(lat: float, lng: float, what: str, given: object, *, order: str = "LAT,LON") -> None:
     """Reject a non-finite position or a latitude outside -90..90, naming ``what`` and, when the two

@@ -101,16 +101,6 @@ class Pruning:
             msg = f"`band_rings` must be >= 0, got {self.band_rings!r}"
             raise InvalidInputError(msg)
 
-    @property
-    def is_off(self) -> bool:
-        """True when nothing is pruned."""
-        return (
-            self.max_turn_deg is None
-            and self.min_turn_weight == 0.0
-            and self.max_backtrack_km is None
-            and self.band_nodes is None
-        )
-
 
 NO_PRUNING = Pruning()
 

@@ -120,13 +120,6 @@ class Solver:
         missing = module_missing(*self.modules) if self.modules else ""
         return missing + "; " + self.extra if missing else ""
 
-    def is_available(self) -> bool:
-        """True when the back end can run here; never raises."""
-        try:
-            return not self.unavailable_reason()
-        except Exception:
-            return False
-
     def pick(self, opts: Mapping[str, Any]) -> dict[str, Any]:
         """The entries of ``opts`` this back end takes (see :attr:`options`)."""
         return {k: v for k, v in opts.items() if k in self.options}
