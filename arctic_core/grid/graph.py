@@ -96,7 +96,9 @@ def build_graph(cells: npt.ArrayLike) -> CellGraph:
     cells
         H3 ids as uint64 (or anything ``np.asarray(..., uint64)`` accepts); sorted here.
     """
-    c = np.unique(np.asarray(cells, dtype=np.uint64))
+    c = np.asarray(cells, dtype=np.uint64)
+    if not (c.ndim == 1 and np.all(c[1:] > c[:-1])):  # sea-cell sets come sorted: skip a 0.4 s unique at res 7
+        c = np.unique(c)
     if len(c) < 2:
         msg = f"a routing grid needs at least 2 sea cells, got {len(c)}; enlarge the AOI or raise the resolution"
         raise InvalidInputError(msg)
