@@ -45,6 +45,17 @@ def test_index_of_and_components() -> None:
     assert len(np.unique(components(G2))) == 2
 
 
+def test_cells_in_any_order_or_repeated_give_the_same_graph() -> None:
+    cells = disk_cells(k=3)
+    ref = build_graph(cells)
+    rng = np.random.default_rng(7)
+    for given in (cells[::-1], rng.permutation(cells), np.concatenate([cells, cells[:5]]), cells.tolist()):
+        G = build_graph(given)
+        np.testing.assert_array_equal(G.cells, ref.cells)
+        np.testing.assert_array_equal(G.arc_u, ref.arc_u)
+        np.testing.assert_array_equal(G.turn_b, ref.turn_b)
+
+
 def test_bad_cells() -> None:
     with pytest.raises(InvalidInputError, match="at least 2"):
         build_graph(disk_cells(k=0))
