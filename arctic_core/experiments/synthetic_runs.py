@@ -193,7 +193,7 @@ SUMMARY_COLS = (
 )
 
 
-def sweep(
+def run_sizes(
     experiment: str,
     *,
     quick: bool,
@@ -246,9 +246,9 @@ def sweep(
 def convergence(*, quick: bool, out_dir: Any = None, **options: Any) -> dict[str, Any]:
     """Experiment 1: the paper's three sizes to proven optimality (within the budget); Table solver_perf.
 
-    ``options``: back ends, sizes, budgets, repeats, threads and seed, as :func:`sweep` takes them.
+    ``options``: back ends, sizes, budgets, repeats, threads and seed, as :func:`run_sizes` takes them.
     """
-    cfg, rows, traj, summary, meta = sweep("convergence", quick=quick, **options)
+    cfg, rows, traj, summary, meta = run_sizes("convergence", quick=quick, **options)
     common.write_results("convergence", rows, meta, out_dir=out_dir, extra={"summary": summary})
     common.write_results("convergence_trajectory", traj, meta, out_dir=out_dir)
     try:
@@ -282,9 +282,9 @@ def convergence(*, quick: bool, out_dir: Any = None, **options: Any) -> dict[str
 def scalability(*, quick: bool, out_dir: Any = None, **options: Any) -> dict[str, Any]:
     """Experiment 2: a sweep of quadratic terms under a fixed budget; Fig. scalability_trend.
 
-    ``options``: back ends, sizes, budgets, repeats, threads and seed, as :func:`sweep` takes them.
+    ``options``: back ends, sizes, budgets, repeats, threads and seed, as :func:`run_sizes` takes them.
     """
-    cfg, rows, _, summary, meta = sweep("scalability", quick=quick, **options)
+    cfg, rows, _, summary, meta = run_sizes("scalability", quick=quick, **options)
     proved = {
         b: max(
             [s["quadratic_terms"] for s in summary if s["backend"] == b and s.get("time_to_optimal_s")], default=None
