@@ -5,7 +5,7 @@ Usage::
     .venv/bin/python -m benchmarks.bench_dashboard [--preset nsr] [--sessions 16] [--browsers 2] [--changes 10]
         [--single 30] [--idle 0] [--fresh-starts 0] [--out benchmarks/results/dashboard.json]
 
-One ``streamlit run app.py`` server (the project's .streamlit/config.toml), then:
+One ``streamlit run dashboard.py`` server (the project's .streamlit/config.toml), then:
 
 * **single**: one headless Chromium session (Debian's, SwiftShader WebGL) moves the W_dist slider
   ``--single`` times (one keyboard step each: every step is a new request); per change, the time
@@ -53,7 +53,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 log = logging.getLogger("bench_dashboard")
 
-TARGETS = {"ice_visible_p50_s": 2.0, "ice_visible_p95_s": 3.0,
+TARGETS = {"ice_visible_p50_s": 2.0, "ice_visible_p95_s": 3.0, "sessions_ice_visible_p95_s": 8.0,
            "single_p50_ms": 300.0, "concurrent_p95_s": 3.0, "first_map_p95_s": 20.0, "idle_map_raf_per_s": 3.0}
 WEIGHT = "W_dist"  # every value gives another objective (the distance term is on every route)
 
@@ -87,6 +87,10 @@ async def launch(pw: Any) -> Any:
 
     return await pw.chromium.launch(executable_path=str(CHROMIUM), args=list(CHROMIUM_ARGS), headless=True)
 
+
+#: The page shell's picture (``ui/shell.py``): its marks (epoch ms) and its canvas as a PNG data URL.
+SHELL_JS = "() => { const s = window.__arcticShell; if (!s) return null; return {marks: s.marks, state: s.state, " \
+           "png: s.marks.painted && s.canvas ? s.canvas.toDataURL('image/png') : ''}; }"
 
 #: The first picture's canvas as a PNG data URL ("" when the frame drew none).
 PREVIEW_PNG_JS = "() => { const c = document.getElementById('preview'); " \
@@ -122,12 +126,18 @@ class BrowserSession:
         self.value = 1.0
 
     async def open(self) -> float:
-        t0 = time.perf_counter()
+        """Seconds from ``goto`` to the interactive map drawn; ``self.ice_visible_s``: to the first picture painted."""
+        t0, t0_epoch = time.perf_counter(), time.time() * 1000.0
         self.page = await self.browser.new_page(viewport={"width": 1440, "height": 1000})
         self.page.on("websocket", lambda ws: ws.on("framereceived", lambda d: self.frames_in.append(len(d))))
         await self.page.goto(f"{self.base}/?preset={self.preset}", timeout=180_000)
         self.frame = await frame_of(self.page)
         first_map = time.perf_counter() - t0
+        shell = await self.page.evaluate(SHELL_JS) or {"marks": {}}
+        frame_marks = await self.frame.evaluate("() => window.__deckmap.marks")
+        shown = [m for m in (shell["marks"].get("painted"), frame_marks.get("previewPainted"),
+                             frame_marks.get("firstMap")) if m]
+        self.ice_visible_s = (min(shown) - t0_epoch) / 1000.0 if shown else first_map
         await idle(self.page)
         await self.page.locator(".st-key-w-group").get_by_text("Geometry").click()
         await idle(self.page)
@@ -259,6 +269,33 @@ class Phases:
         await self.opened.wait()
 
 
+def shell_picture_s(base: str, query: str) -> float | None:
+    """What a browser fetches before it paints the shell's picture (``ui/shell.py``): the page, then the picture's
+    file; seconds to both, or None when the page has no picture for this link."""
+    import re
+    import urllib.request
+
+    t = time.perf_counter()
+    with urllib.request.urlopen(f"{base}/?{query}", timeout=120) as r:
+        page = r.read().decode("utf-8", "replace")
+    got = re.search(r'<script id="arctic-shell-config" type="application/json">(.*?)</script>', page)
+    if got is None:
+        return None
+    cfg = json.loads(got.group(1).replace("<\\/", "</"))
+    with urllib.request.urlopen(f"{base}/{cfg['preview']}", timeout=120) as r:
+        r.read()
+    return time.perf_counter() - t
+
+
+async def warm_link(base: str, preset: str) -> None:
+    """One session opens the planner's link, as a first visitor would (the shell then knows its picture)."""
+    from tests.browser_support import LightSession
+
+    s = LightSession(base, query=f"preset={preset}")
+    await s.open()
+    await s.close()
+
+
 async def light_session(base: str, preset: str, idx: int, values: list[float], want: dict[str, str],
                         phases: Phases, think: tuple[float, float], rng: random.Random) -> dict[str, Any]:
     from tests.browser_support import LightSession
@@ -266,6 +303,7 @@ async def light_session(base: str, preset: str, idx: int, values: list[float], w
     s = LightSession(base, query=f"preset={preset}")
     await phases.start.wait()
     t0 = time.perf_counter()
+    shell_s = await asyncio.to_thread(shell_picture_s, base, f"preset={preset}")
     try:
         first = await s.open()
         # connect, then the first run up to the map and its base layers file (what a browser frame would draw)
@@ -274,7 +312,8 @@ async def light_session(base: str, preset: str, idx: int, values: list[float], w
         await s.change(s.set_choice("button_group", "w.group", "Geometry"))  # the W_dist slider's group
     finally:
         await phases.mark_opened()
-    out: dict[str, Any] = {"kind": "light", "session": idx, "first_map_s": first_map,
+    ice_visible = shell_s if shell_s is not None else first_map
+    out: dict[str, Any] = {"kind": "light", "session": idx, "first_map_s": first_map, "ice_visible_s": ice_visible,
                            "first_run": {"t_map": first.t_map, "base_bytes": first.base_bytes},
                            "latency_s": [], "done_s": [], "mismatch": [], "timeouts": 0, "reruns": 0}
     for v in values:
@@ -306,7 +345,8 @@ async def browser_session(browser: Any, base: str, preset: str, idx: int, n: int
         first = await s.open()
     finally:
         await phases.mark_opened()
-    out: dict[str, Any] = {"kind": "browser", "session": idx, "first_map_s": first, "latency_s": [],
+    out: dict[str, Any] = {"kind": "browser", "session": idx, "first_map_s": first,
+                           "ice_visible_s": s.ice_visible_s, "latency_s": [],
                            "mismatch": [], "timeouts": 0}
     for _ in range(n):
         await asyncio.sleep(rng.uniform(*think))
@@ -355,6 +395,7 @@ async def concurrent(base: str, preset: str, sessions: int, browsers: int, chang
     lat = [x for r in ok for x in r["latency_s"]]
     legs = [x for r in ok for x in r.get("legs_s", []) if x is not None]
     first = [r["first_map_s"] for r in ok]
+    vis = [r["ice_visible_s"] for r in ok]
     n_changes = len(lat)
     by_kind = {k: [x for r in ok if r["kind"] == k for x in r["latency_s"]] for k in ("light", "browser")}
     return {
@@ -365,6 +406,9 @@ async def concurrent(base: str, preset: str, sessions: int, browsers: int, chang
         "weight_change_with_legs_s_light": {"p50": pct(legs, 50), "p95": pct(legs, 95)},
         "weight_change_s_by_kind": {k: {"p50": pct(v, 50), "p95": pct(v, 95), "n": len(v)} for k, v in by_kind.items()},
         "first_map_s": {"p50": pct(first, 50), "p95": pct(first, 95), "max": max(first) if first else None},
+        "ice_visible_s": {"p50": pct(vis, 50), "p95": pct(vis, 95), "max": max(vis) if vis else None},
+        "ice_visible_s_by_kind": {k: pct([r["ice_visible_s"] for r in ok if r["kind"] == k], 95)
+                                  for k in ("light", "browser")},
         "first_map_s_by_kind": {k: pct([r["first_map_s"] for r in ok if r["kind"] == k], 95)
                                 for k in ("light", "browser")},
         "lost_or_crossed": sum(len(r["mismatch"]) for r in ok), "timeouts": sum(r["timeouts"] for r in ok),
@@ -459,16 +503,20 @@ async def fresh_contexts(base: str, preset: str, n: int, query: str = "") -> dic
             await page.goto(f"{base}/?preset={preset}" + (f"&{query}" if query else ""), timeout=180_000)
             frame = await frame_of(page, want="marks.firstMap")
             marks = await frame.evaluate("() => window.__deckmap.marks")
+            shell = await page.evaluate(SHELL_JS) or {"marks": {}, "png": ""}
+            shell_ice = ice_pixel_fraction(base64.b64decode(shell["png"].split(",", 1)[1])) if shell["png"] else 0.0
+            marks.update({f"shell_{k}": v for k, v in shell["marks"].items()})
             # what the first picture showed (its canvas, read back) and what the settled map shows (a screenshot)
             shown = await frame.evaluate(PREVIEW_PNG_JS)
             preview_ice = ice_pixel_fraction(base64.b64decode(shown.split(",", 1)[1])) if shown else 0.0
             png = await page.locator("iframe[title='ui.deckmap.deckmap']").first.screenshot(timeout=60_000)
             map_ice = ice_pixel_fraction(png)
             row = {k: (v - t0) / 1000.0 for k, v in marks.items()}
-            painted = [row[k] for k, ice in (("previewPainted", preview_ice), ("firstMap", map_ice))
-                       if k in row and ice >= 0.03]
+            painted = [row[k] for k, ice in (("shell_painted", shell_ice), ("previewPainted", preview_ice),
+                                             ("firstMap", map_ice)) if k in row and ice >= 0.03]
             row["visible"] = min(painted) if painted else None
             row["preview_ice_fraction"], row["map_ice_fraction"] = round(preview_ice, 3), round(map_ice, 3)
+            row["shell_ice_fraction"] = round(shell_ice, 3)
             row["bytes"] = sum(sizes.values())
             row["largest"] = sorted(((v, u.rsplit("/", 1)[-1]) for u, v in sizes.items()), reverse=True)[:3]
             rows.append(row)
@@ -517,6 +565,7 @@ def main(argv: list[str] | None = None) -> int:
     with running_app(log_path=log_path) as (base, proc, _):
         wait_healthy(base, proc, timeout_s=180)
         time.sleep(15)  # the solver kernel loads in the background 10 s after start
+        asyncio.run(warm_link(base, args.preset))  # a warm server: the link has been opened once
         if args.contexts:
             log.info("%d fresh browser contexts: page load -> ice map visible", args.contexts)
             result["contexts"] = asyncio.run(fresh_contexts(base, args.preset, args.contexts, args.query))
@@ -546,8 +595,10 @@ def main(argv: list[str] | None = None) -> int:
             result["concurrent"] = asyncio.run(concurrent(base, args.preset, args.sessions, args.browsers,
                                                           args.changes, proc.pid, tuple(args.think)))
             r = result["concurrent"]
-            log.info("  weight change p50 %.2f s, p95 %.2f s; first map p95 %.1f s; lost/crossed %d, timeouts %d; "
-                     "server CPU %.0f ms per weight change (%.0f %% of one core; machine %.0f %% busy)",
+            log.info("  ice visible p50 %.2f s, p95 %.2f s (light clients: page + picture fetched; browsers: painted)",
+                     r["ice_visible_s"]["p50"], r["ice_visible_s"]["p95"])
+            log.info("  weight change p50 %.2f s, p95 %.2f s; interactive map p95 %.1f s; lost/crossed %d, "
+                     "timeouts %d; server CPU %.0f ms per weight change (%.0f %% of one core; machine %.0f %% busy)",
                      r["weight_change_s"]["p50"], r["weight_change_s"]["p95"], r["first_map_s"]["p95"],
                      r["lost_or_crossed"], r["timeouts"], r["server_cpu_ms_per_weight_change"],
                      100 * r["server_cpu_utilisation"], 100 * r["cpu_changes"]["machine_busy_frac"])
@@ -570,6 +621,7 @@ def main(argv: list[str] | None = None) -> int:
         c = result["concurrent"]
         met["concurrent_p95_s"] = (c["weight_change_s"]["p95"] or 1e9) <= TARGETS["concurrent_p95_s"]
         met["first_map_p95_s"] = (c["first_map_s"]["p95"] or 1e9) <= TARGETS["first_map_p95_s"]
+        met["sessions_ice_visible_p95_s"] = (c["ice_visible_s"]["p95"] or 1e9) <= TARGETS["sessions_ice_visible_p95_s"]
         met["no_lost_input_no_crosstalk"] = c["lost_or_crossed"] == 0 and c["timeouts"] == 0 and not c["session_errors"]
     result["targets_met"] = met
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -5,7 +5,7 @@ Usage::
     .venv/bin/python -m benchmarks.bench_voyage_ui [--preset nsr] [--steps 12] [--edits 6]
         [--out benchmarks/results/voyage_ui.json]
 
-One ``streamlit run app.py`` server and one headless Chromium page (Debian's, SwiftShader WebGL) on the planner:
+One ``streamlit run dashboard.py`` server and one headless Chromium page (Debian's, SwiftShader WebGL) on the planner:
 
 * **slider**: ``--steps`` presses of the right arrow on the voyage's time slider (an hour each); per step, the
   time from the key press to the map frame having placed the ship at the new time (``window.__deckmap.

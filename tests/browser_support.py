@@ -89,14 +89,15 @@ def wait_healthy(base: str, proc: subprocess.Popen[bytes], timeout_s: float = 90
 def running_app(
     port: int | None = None, log_path: Path | None = None
 ) -> Iterator[tuple[str, subprocess.Popen[bytes], float]]:
-    """Start ``streamlit run app.py`` on a free localhost port; yields (base URL, process, start time)."""
+    """Start ``streamlit run dashboard.py`` (what scripts/run.sh starts) on a free localhost port; yields (base URL,
+    process, start time)."""
     port = port or free_port()
     cmd = [
         sys.executable,
         "-m",
         "streamlit",
         "run",
-        str(ROOT / "app.py"),
+        str(ROOT / "dashboard.py"),
         "--server.port",
         str(port),
         "--server.address",

@@ -40,11 +40,13 @@ from typing import Any
 import streamlit as st
 
 from arctic_core import viz
+from ui import shell
 
 log = logging.getLogger(__name__)
 
 FRONTEND = Path(__file__).resolve().parent / "deckmap_frontend"
 _HANDLED = "deckmap.handled_click."  # + key: id of the last click handled
+FRONTEND_FILES = ("index.html", "main.js", "preview.js")  # preview.js is shared with ui/shell.py
 MAPS_DIR = "maps"  # sub-folder of the component folder holding the base and preview files
 MAX_MAP_FILES = 64  # base + preview files kept (oldest removed first)
 
@@ -78,7 +80,7 @@ def _declare() -> Callable[..., Any] | None:
     if bundle is None:
         log.warning("pydeck has no deck.gl bundle: the map falls back to st.pydeck_chart")
         return None
-    files = {name: (FRONTEND / name).read_bytes() for name in ("index.html", "main.js")}
+    files = {name: (FRONTEND / name).read_bytes() for name in FRONTEND_FILES}
     h = hashlib.sha256()
     for name, data in sorted(files.items()):
         h.update(name.encode() + data)
@@ -178,6 +180,7 @@ def deck_map(
         raise RuntimeError(msg)
     base_url = publish(f"{base_key}.json", base_json.encode())
     preview_url = publish(f"{hashlib.blake2b(preview, digest_size=10).hexdigest()}.bin", preview)
+    shell.note_first_picture(preview_url, view, height)  # the planner's link shows it before Streamlit's page
     comp(
         base_url=base_url,
         base_key=base_key,

@@ -1,0 +1,206 @@
+"""The planner's first picture in the page itself, before Streamlit's page has loaded.
+
+Opening the planner, a browser first loads Streamlit's own page (about a second of JavaScript), then
+the script runs and the page draws its widgets; the map frame is created only after them, 3-7 s after
+the page was opened on this box. The ice does not have to wait for that: the first picture of the ice
+(``arctic_core.viz.preview``, the same file the map frame draws first) is known as soon as one session
+has opened the same link.
+
+* The planner's first map in a session opened on the planner's link (:func:`note_first_picture`, called
+  by ``ui.deckmap``) records which preview file and view that link showed, keyed by the link's query
+  (:func:`page_key`; the first picture of a fresh session depends on its link only).
+* :class:`PlannerShell` (ASGI middleware, ``dashboard.py``) adds a small overlay to Streamlit's page for a
+  link it has seen: a canvas where the map will be, drawn from that preview file by ``preview.js`` (the map
+  frame's own drawing code, inlined) and removed once the map frame has painted its own first picture.
+  For a link not seen yet the page is Streamlit's, unchanged. Nothing is guessed: the picture is the one
+  that link produced, and it is only shown until the frame shows its own.
+
+The overlay never takes clicks (``pointer-events: none``) and removes itself after 60 s, on another page,
+or when the picture cannot be fetched.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import threading
+from collections import OrderedDict
+from collections.abc import Mapping
+from typing import Any
+from urllib.parse import parse_qsl
+
+FIRST_PAGE = "shell.first_page"  # session state: (url path, query string) the session was opened on
+_RECORDED = "shell.recorded"  # session state: this session's first map is recorded (or was not the planner's)
+MAX_LINKS = 64  # links remembered (least recently used dropped first)
+COMPONENT_URL = "component/ui.deckmap.deckmap/"  # where Streamlit serves the map component's folder
+
+_LOCK = threading.Lock()
+_PICTURES: OrderedDict[str, dict[str, Any]] = OrderedDict()
+
+
+def page_key(query: str) -> str:
+    """A link's query as a key: its parameters sorted (``b=2&a=1`` and ``a=1&b=2`` are one link)."""
+    pairs = sorted(parse_qsl(query.lstrip("?"), keep_blank_values=True))
+    return "&".join(f"{k}={v}" for k, v in pairs)
+
+
+def opened_on(url_path: str, query: str | None) -> None:
+    """Record the page and query the session was opened on (the router calls this on every run; the first wins).
+
+    ``query`` is :func:`current_query`, read before anything on the run writes the URL's parameters.
+    """
+    import streamlit as st
+
+    if FIRST_PAGE not in st.session_state:
+        st.session_state[FIRST_PAGE] = (url_path, query)
+
+
+def current_query() -> str | None:
+    """The query string this run was started with (None outside a script run)."""
+    from streamlit.runtime.scriptrunner import get_script_run_ctx
+
+    ctx = get_script_run_ctx(suppress_warning=True)
+    return ctx.query_string if ctx is not None else None
+
+
+def note_first_picture(preview_url: str, view: Mapping[str, Any], height: int) -> None:
+    """Remember the preview file and view of the session's first map, if the session was opened on the planner."""
+    import streamlit as st
+
+    if st.session_state.get(_RECORDED):
+        return
+    st.session_state[_RECORDED] = True
+    path, query = st.session_state.get(FIRST_PAGE, (None, None))
+    if path != "" or query is None:  # opened on another page: the planner's first map is not its link's
+        return
+    remember(page_key(query), preview_url, view, height)
+
+
+def remember(key: str, preview_url: str, view: Mapping[str, Any], height: int) -> None:
+    """Store the first picture of the planner's link ``key``."""
+    with _LOCK:
+        _PICTURES[key] = {"preview": COMPONENT_URL + preview_url, "view": dict(view), "height": int(height)}
+        _PICTURES.move_to_end(key)
+        while len(_PICTURES) > MAX_LINKS:
+            _PICTURES.popitem(last=False)
+
+
+def picture_for(key: str) -> dict[str, Any] | None:
+    """The first picture recorded for the planner's link ``key`` (None when no session has opened it)."""
+    with _LOCK:
+        got = _PICTURES.get(key)
+        if got is not None:
+            _PICTURES.move_to_end(key)
+        return got
+
+
+def forget_all() -> None:
+    """Drop every recorded picture (tests)."""
+    with _LOCK:
+        _PICTURES.clear()
+
+
+# ----------------------------------------------------------------------------- the overlay
+
+
+def _frontend(name: str) -> str:
+    from pathlib import Path
+
+    return (Path(__file__).resolve().parent / "deckmap_frontend" / name).read_text(encoding="utf-8")
+
+
+_SCRIPTS: list[str] = []
+
+
+def _scripts() -> str:
+    if not _SCRIPTS:
+        _SCRIPTS.append(_frontend("preview.js") + "\n" + _frontend("shell.js"))
+    return _SCRIPTS[0]
+
+
+def overlay_html(picture: Mapping[str, Any]) -> str:
+    """The overlay added to Streamlit's page: the picture's settings as JSON, the drawing and hand-over scripts."""
+    cfg = json.dumps(dict(picture), separators=(",", ":")).replace("</", "<\\/")
+    style = ("position:fixed;z-index:999990;pointer-events:none;border-radius:6px;overflow:hidden;"
+             "background:rgb(233,241,247);transition:opacity .25s;")
+    label = html.escape("First picture of the ice map; the interactive planner is loading")
+    return (
+        f'<div id="arctic-shell" hidden role="img" aria-label="{label}" style="{style}">'
+        '<canvas style="position:absolute;left:0;top:0;width:100%;height:100%"></canvas>'
+        '<div style="position:absolute;left:12px;top:10px;font:13px sans-serif;color:#1b2631;'
+        'background:rgba(255,255,255,.85);padding:4px 8px;border-radius:4px">Loading the planner…</div></div>'
+        f'<script id="arctic-shell-config" type="application/json">{cfg}</script>'
+        f"<script>{_scripts()}</script>"
+    )
+
+
+def inject(page: bytes, picture: Mapping[str, Any]) -> bytes:
+    """Streamlit's page with the picture's file preloaded first in ``<head>`` (before Streamlit's own scripts
+    take the connections) and the overlay first in ``<body>``; the page unchanged when it has neither."""
+    head, body = page.find(b"<head>"), page.find(b"<body>")
+    if head < 0 or body < 0:
+        return page
+    preload = (f'<link rel="preload" href="{html.escape(str(picture["preview"]))}" as="fetch" '
+               'crossorigin="anonymous" />').encode()
+    head += len(b"<head>")
+    body += len(b"<body>")
+    return page[:head] + preload + page[head:body] + overlay_html(picture).encode("utf-8") + page[body:]
+
+
+class PlannerShell:
+    """ASGI middleware: Streamlit's page for the planner's link, with its first picture when the link is known.
+
+    Only ``GET`` of the app's root (the planner is the default page) is touched; every other request passes
+    through unchanged. ``base_path`` is Streamlit's ``server.baseUrlPath`` (read from Streamlit's config when
+    None).
+    """
+
+    def __init__(self, app: Any, base_path: str | None = None) -> None:
+        self.app = app
+        self._base = base_path
+
+    def _root(self) -> str:
+        if self._base is None:
+            from streamlit import config
+
+            self._base = str(config.get_option("server.baseUrlPath") or "")
+        base = self._base.strip("/")
+        return f"/{base}/" if base else "/"
+
+    async def __call__(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
+        root = self._root()
+        if (scope.get("type") != "http" or scope.get("method") != "GET"
+                or scope.get("path") not in (root, root.rstrip("/") or "/")):
+            await self.app(scope, receive, send)
+            return
+        picture = picture_for(page_key(scope.get("query_string", b"").decode("latin-1")))
+        if picture is None:
+            await self.app(scope, receive, send)
+            return
+        # the page uncompressed (it is ~3 kB), so the overlay can be added
+        inner = {**scope, "headers": [(k, v) for k, v in scope.get("headers", []) if k.lower() != b"accept-encoding"]}
+        start: dict[str, Any] = {}
+        chunks: list[bytes] = []
+
+        async def capture(message: dict[str, Any]) -> None:
+            if message["type"] == "http.response.start":
+                start.update(message)
+                return
+            if message["type"] != "http.response.body":
+                await send(message)
+                return
+            chunks.append(message.get("body", b""))
+            if message.get("more_body"):
+                return
+            body = b"".join(chunks)
+            headers = [(k, v) for k, v in start.get("headers", []) if k.lower() not in (b"content-length", b"etag")]
+            ctype = next((v for k, v in headers if k.lower() == b"content-type"), b"")
+            if start.get("status") == 200 and ctype.startswith(b"text/html"):
+                body = inject(body, picture)
+                headers = [(k, v) for k, v in headers if k.lower() != b"cache-control"]
+                headers.append((b"cache-control", b"no-cache"))
+            headers.append((b"content-length", str(len(body)).encode()))
+            await send({**start, "headers": headers})
+            await send({"type": "http.response.body", "body": body})
+
+        await self.app(inner, receive, capture)
