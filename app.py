@@ -10,7 +10,7 @@ from ui import page, shell, state
 
 PAGES = Path(__file__).resolve().parent / "pages"
 
-first_query = shell.current_query()  # before page.setup() writes the link's parameters
+shell.router_run_starts()  # a session's first query string, before page.setup() writes the link
 page.setup()
 nav = st.navigation(
     [
@@ -23,6 +23,6 @@ nav = st.navigation(
     ]
 )
 state.mirror_on_page_switch(nav.url_path)  # every page keeps the shareable link
-shell.opened_on(nav.url_path, first_query)  # the planner's link remembers its first picture (ui/shell.py)
+shell.opened_on(nav.url_path)  # the planner's link remembers its first picture (ui/shell.py)
 with page.under_router():
     nav.run()

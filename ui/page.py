@@ -14,7 +14,7 @@ from collections.abc import Iterator
 import streamlit as st
 
 from arctic_core._blas import single_thread
-from ui import cache, state, widgets
+from ui import cache, shell, state, widgets
 
 _UNDER_ROUTER = "page.under_router"
 
@@ -23,6 +23,7 @@ def setup() -> None:
     """Page config, state, solver warm-up, URL settings and the scenario sidebar, once per script run."""
     if st.session_state.get(_UNDER_ROUTER):
         return
+    shell.page_run_starts()  # a page run without the router: its session records no first picture (ui/shell.py)
     single_thread()  # once per process: BLAS threads only wait on each other between the sessions' threads
     st.set_page_config(
         page_title="Arctic route planner", page_icon="🧊", layout="wide", initial_sidebar_state="expanded"

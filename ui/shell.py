@@ -31,6 +31,7 @@ from urllib.parse import parse_qsl
 
 FIRST_PAGE = "shell.first_page"  # session state: (url path, query string) the session was opened on
 _RECORDED = "shell.recorded"  # session state: this session's first map is recorded (or was not the planner's)
+_PENDING = "?"  # the first run's page, before st.navigation has named it
 MAX_LINKS = 64  # links remembered (least recently used dropped first)
 COMPONENT_URL = "component/ui.deckmap.deckmap/"  # where Streamlit serves the map component's folder
 
@@ -44,23 +45,33 @@ def page_key(query: str) -> str:
     return "&".join(f"{k}={v}" for k, v in pairs)
 
 
-def opened_on(url_path: str, query: str | None) -> None:
-    """Record the page and query the session was opened on (the router calls this on every run; the first wins).
+def router_run_starts() -> None:
+    """First thing on every run of the router (``app.py``): a session's first run records its query string (before
+    anything writes the link's parameters); the page follows from :func:`opened_on`."""
+    import streamlit as st
+    from streamlit.runtime.scriptrunner import get_script_run_ctx
 
-    ``query`` is :func:`current_query`, read before anything on the run writes the URL's parameters.
-    """
+    if FIRST_PAGE not in st.session_state:
+        ctx = get_script_run_ctx(suppress_warning=True)
+        st.session_state[FIRST_PAGE] = (_PENDING, ctx.query_string if ctx is not None else None)
+
+
+def page_run_starts() -> None:
+    """Called by ``ui.page.setup`` outside the router: a session whose first run is a page script on its own
+    (Streamlit's v1 multipage mode, a fresh server's first deep link) never records a first picture."""
     import streamlit as st
 
     if FIRST_PAGE not in st.session_state:
-        st.session_state[FIRST_PAGE] = (url_path, query)
+        st.session_state[FIRST_PAGE] = (None, None)
 
 
-def current_query() -> str | None:
-    """The query string this run was started with (None outside a script run)."""
-    from streamlit.runtime.scriptrunner import get_script_run_ctx
+def opened_on(url_path: str) -> None:
+    """The router's page of the session's first run (``""``: the planner, the default page)."""
+    import streamlit as st
 
-    ctx = get_script_run_ctx(suppress_warning=True)
-    return ctx.query_string if ctx is not None else None
+    first = st.session_state.get(FIRST_PAGE)
+    if first is not None and first[0] == _PENDING:
+        st.session_state[FIRST_PAGE] = (url_path, first[1])
 
 
 def note_first_picture(preview_url: str, view: Mapping[str, Any], height: int) -> None:

@@ -7,7 +7,8 @@
  * controls); once the frame exists it follows the frame's rectangle (redrawn at its width, as the frame
  * draws its own). It is removed when the frame has painted its first picture or its interactive map, when
  * the page changes, when the picture cannot be fetched, and after 60 s at the latest.
- * window.__arcticShell.marks: "drawn" and "painted" (the picture on screen), "handedOver" (epoch ms).
+ * window.__arcticShell: marks "drawn" and "painted" (the picture on screen), "handedOver" (epoch ms); state
+ * ("loading", "handed over", "failed", "left", "expired"); rect (where the picture was last placed).
  */
 (function () {
   "use strict";
@@ -52,6 +53,7 @@
     el.style.top = r[1] + "px";
     el.style.width = r[2] + "px";
     el.style.height = r[3] + "px";
+    shell.rect = [r[0], r[1], r[2], r[3]];
     if (buf && (Math.abs(r[2] - drawnW) > 1 || Math.abs(r[3] - drawnH) > 1)) draw(r[2], r[3]);
     return r[4];
   }
