@@ -3,6 +3,7 @@ in front of a real Starlette app, and the planner's first map recording its link
 
 from __future__ import annotations
 
+import base64
 import json
 import re
 from collections.abc import Iterator
@@ -70,6 +71,17 @@ def test_inject_preloads_the_picture_and_puts_the_overlay_first_in_the_body() ->
     assert shell.inject(b"<html>no head</html>", pic) == b"<html>no head</html>"
 
 
+def test_a_small_preview_goes_into_the_page_itself() -> None:
+    shell.remember("a=1", "maps/abc.bin", PICTURE["view"], 560, data=b"ARP1" + bytes(100))
+    pic = shell.picture_for("a=1")
+    assert pic is not None and base64.b64decode(pic["data"]) == b"ARP1" + bytes(100)
+    out = shell.inject(PAGE.encode(), pic).decode()
+    assert 'rel="preload"' not in out, "nothing to fetch"
+    assert base64.b64decode(_config(out)["data"]) == b"ARP1" + bytes(100)
+    shell.remember("a=2", "maps/big.bin", PICTURE["view"], 560, data=bytes(shell.MAX_INLINE + 1))
+    assert "data" not in shell.picture_for("a=2"), "a large preview is fetched, not inlined"
+
+
 def test_overlay_config_cannot_close_its_script() -> None:
     pic = {**PICTURE, "preview": "maps/x.bin", "view": {"note": "</script><script>alert(1)</script>"}}
     out = shell.overlay_html(pic)
@@ -125,8 +137,10 @@ def test_the_planners_first_map_records_its_links_picture() -> None:
     pic = shell.picture_for(shell.page_key("preset=small&res=4"))
     assert pic is not None, "the planner's first map did not record its link"
     assert pic["preview"].startswith(shell.COMPONENT_URL + deckmap.MAPS_DIR + "/")
-    assert (deckmap._FOLDER[0] / pic["preview"][len(shell.COMPONENT_URL):]).is_file(), "the file is served"
+    served = deckmap._FOLDER[0] / pic["preview"][len(shell.COMPONENT_URL):]
+    assert served.is_file(), "the file is served"
     assert pic["height"] > 0 and "initialViewState" in pic["view"]
+    assert base64.b64decode(pic["data"]) == served.read_bytes(), "the page carries the file itself"
     before = dict(pic)
     at.run()  # a rerun of the same session records nothing new
     assert shell.picture_for(shell.page_key("preset=small&res=4")) == before

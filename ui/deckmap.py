@@ -180,7 +180,7 @@ def deck_map(
         raise RuntimeError(msg)
     base_url = publish(f"{base_key}.json", base_json.encode())
     preview_url = publish(f"{hashlib.blake2b(preview, digest_size=10).hexdigest()}.bin", preview)
-    shell.note_first_picture(preview_url, view, height)  # the planner's link shows it before Streamlit's page
+    shell.note_first_picture(preview_url, view, height, preview)  # the planner's link shows it before Streamlit's page
     comp(
         base_url=base_url,
         base_key=base_key,

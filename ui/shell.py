@@ -21,6 +21,7 @@ or when the picture cannot be fetched.
 
 from __future__ import annotations
 
+import base64
 import html
 import json
 import threading
@@ -33,6 +34,7 @@ FIRST_PAGE = "shell.first_page"  # session state: (url path, query string) the s
 _RECORDED = "shell.recorded"  # session state: this session's first map is recorded (or was not the planner's)
 _PENDING = "?"  # the first run's page, before st.navigation has named it
 MAX_LINKS = 64  # links remembered (least recently used dropped first)
+MAX_INLINE = 400_000  # preview files up to this size go into the page itself (res 5 corridors: 80-230 kB)
 COMPONENT_URL = "component/ui.deckmap.deckmap/"  # where Streamlit serves the map component's folder
 
 _LOCK = threading.Lock()
@@ -74,8 +76,9 @@ def opened_on(url_path: str) -> None:
         st.session_state[FIRST_PAGE] = (url_path, first[1])
 
 
-def note_first_picture(preview_url: str, view: Mapping[str, Any], height: int) -> None:
-    """Remember the preview file and view of the session's first map, if the session was opened on the planner."""
+def note_first_picture(preview_url: str, view: Mapping[str, Any], height: int, data: bytes | None = None) -> None:
+    """Remember the preview file (and its bytes ``data``) and view of the session's first map, if the session was
+    opened on the planner."""
     import streamlit as st
 
     if st.session_state.get(_RECORDED):
@@ -84,13 +87,17 @@ def note_first_picture(preview_url: str, view: Mapping[str, Any], height: int) -
     path, query = st.session_state.get(FIRST_PAGE, (None, None))
     if path != "" or query is None:  # opened on another page: the planner's first map is not its link's
         return
-    remember(page_key(query), preview_url, view, height)
+    remember(page_key(query), preview_url, view, height, data)
 
 
-def remember(key: str, preview_url: str, view: Mapping[str, Any], height: int) -> None:
-    """Store the first picture of the planner's link ``key``."""
+def remember(key: str, preview_url: str, view: Mapping[str, Any], height: int, data: bytes | None = None) -> None:
+    """Store the first picture of the planner's link ``key``: its file's URL and, when given and at most
+    :data:`MAX_INLINE` bytes, the file itself (base64 in the page: drawn while the page is parsed, no fetch)."""
+    pic: dict[str, Any] = {"preview": COMPONENT_URL + preview_url, "view": dict(view), "height": int(height)}
+    if data is not None and len(data) <= MAX_INLINE:
+        pic["data"] = base64.b64encode(data).decode("ascii")
     with _LOCK:
-        _PICTURES[key] = {"preview": COMPONENT_URL + preview_url, "view": dict(view), "height": int(height)}
+        _PICTURES[key] = pic
         _PICTURES.move_to_end(key)
         while len(_PICTURES) > MAX_LINKS:
             _PICTURES.popitem(last=False)
@@ -151,8 +158,9 @@ def inject(page: bytes, picture: Mapping[str, Any]) -> bytes:
     head, body = page.find(b"<head>"), page.find(b"<body>")
     if head < 0 or body < 0:
         return page
-    preload = (f'<link rel="preload" href="{html.escape(str(picture["preview"]))}" as="fetch" '
-               'crossorigin="anonymous" />').encode()
+    preload = b"" if picture.get("data") else (
+        f'<link rel="preload" href="{html.escape(str(picture["preview"]))}" as="fetch" '
+        'crossorigin="anonymous" />').encode()
     head += len(b"<head>")
     body += len(b"<body>")
     return page[:head] + preload + page[head:body] + overlay_html(picture).encode("utf-8") + page[body:]

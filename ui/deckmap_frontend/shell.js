@@ -86,19 +86,33 @@
     }
   }
 
-  fetch(cfg.preview, { credentials: "same-origin" }).then(function (r) {
-    if (!r.ok) throw new Error(cfg.preview + ": HTTP " + r.status);
-    return r.arrayBuffer();
-  }).then(function (b) {
+  function show(b) {
     if (shell.state !== "loading") return;
     buf = b;
     place(); // draws the picture at the place's size
     el.hidden = false;
     mark("drawn");
     requestAnimationFrame(function () { setTimeout(function () { mark("painted"); }, 0); });
-  }).catch(function (err) {
+  }
+
+  function failed(err) {
     shell.errors.push(String(err));
     done("failed");
-  });
-  timer = setInterval(tick, 100);
+  }
+
+  if (cfg.data) { // the preview file is in the page (base64): drawn now, while the page is parsed
+    try {
+      var bin = atob(cfg.data), bytes = new Uint8Array(bin.length);
+      for (var i = 0; i < bin.length; i++) bytes[i] = bin.charCodeAt(i);
+      show(bytes.buffer);
+    } catch (err) {
+      failed(err);
+    }
+  } else {
+    fetch(cfg.preview, { credentials: "same-origin" }).then(function (r) {
+      if (!r.ok) throw new Error(cfg.preview + ": HTTP " + r.status);
+      return r.arrayBuffer();
+    }).then(show).catch(failed);
+  }
+  if (shell.state === "loading") timer = setInterval(tick, 100);
 })();
