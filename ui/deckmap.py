@@ -46,6 +46,7 @@ log = logging.getLogger(__name__)
 
 FRONTEND = Path(__file__).resolve().parent / "deckmap_frontend"
 _HANDLED = "deckmap.handled_click."  # + key: id of the last click handled
+_HANDLED_DRAG = "deckmap.handled_drag."  # + key: id of the last waypoint drag handled
 FRONTEND_FILES = ("index.html", "main.js", "preview.js")  # preview.js is shared with ui/shell.py
 MAPS_DIR = "maps"  # sub-folder of the component folder holding the base and preview files
 MAX_MAP_FILES = 64  # base + preview files kept (oldest removed first)
@@ -138,9 +139,16 @@ def _prune(folder: Path) -> None:
             p.unlink()
 
 
-def _on_change(key: str, on_click: Callable[[Mapping[str, Any]], None]) -> None:
+def _on_change(key: str, on_click: Callable[[Mapping[str, Any]], None] | None,
+               on_drag: Callable[[Mapping[str, Any]], None] | None = None) -> None:
     value = st.session_state.get(key)
-    click = value.get("click") if isinstance(value, Mapping) else None
+    drag = value.get("drag") if isinstance(value, Mapping) else None
+    if isinstance(drag, Mapping) and drag.get("id"):
+        if on_drag is not None and st.session_state.get(_HANDLED_DRAG + key) != drag["id"]:
+            st.session_state[_HANDLED_DRAG + key] = drag["id"]
+            on_drag(drag)
+        return  # a drag is never a click
+    click = value.get("click") if isinstance(value, Mapping) and on_click is not None else None
     if not isinstance(click, Mapping) or not click.get("id"):
         return
     if st.session_state.get(_HANDLED + key) == click["id"]:
@@ -163,6 +171,8 @@ def deck_map(
     on_click: Callable[[Mapping[str, Any]], None] | None = None,
     revision: str = "",
     ship: Mapping[str, Any] | None = None,
+    draggable: Sequence[Sequence[float]] | None = None,
+    on_drag: Callable[[Mapping[str, Any]], None] | None = None,
 ) -> None:
     """Draw the map: the base layers and the first picture go out as files (once), the overlay with the run.
 
@@ -173,6 +183,8 @@ def deck_map(
     ``revision`` names what the page shows (the frame reports the revision it has drawn).
     ``ship`` (``{"lat", "lng", "course", "t", "tip"}``, or None) is the ship at the voyage's time: a marker the
     frame places over the map without redrawing a deck (``window.__deckmap.shipPlaced`` says where it is drawn).
+    ``draggable`` ([lng, lat] of a route's waypoints) with ``on_drag``: its interior waypoints can be dragged on the
+    map; ``on_drag`` gets ``{"id", "wp": 0-based index, "lat", "lng"}`` once per drag (on release).
     """
     comp = _component()
     if comp is None:  # pragma: no cover - needs a pydeck without its bundle
@@ -196,7 +208,9 @@ def deck_map(
         selectable=on_click is not None,
         revision=revision,
         ship=dict(ship) if ship is not None else None,
+        drag={"wps": [list(p) for p in draggable], "done": st.session_state.get(_HANDLED_DRAG + key)}
+        if draggable and on_drag is not None else None,
         key=key,
         default=None,
-        on_change=functools.partial(_on_change, key, on_click) if on_click is not None else None,
+        on_change=functools.partial(_on_change, key, on_click, on_drag) if on_click or on_drag else None,
     )

@@ -178,13 +178,14 @@ def _hex_key(F: Any, layer: str, ice_class: str | None, day: int | None = None) 
 
 def ice_map(G: Any, F: Any, aoi: Any, *, overlay: Mapping[str, Sequence[dict[str, Any]]], selectable: bool,
             key: str, revision: str = "", markers: Sequence[dict[str, Any]] | None = None,
-            ship: Mapping[str, Any] | None = None, day: int | None = None) -> None:
+            ship: Mapping[str, Any] | None = None, day: int | None = None,
+            drag: Sequence[Sequence[float]] | None = None, on_drag: Any = None) -> None:
     """The H3 ice map with land, routes, legs and markers; with ``selectable`` clicks set start/goal.
 
     ``revision`` names the state shown (the planner passes a hash of the request); see ``ui.deckmap``.
     ``markers`` replaces the start/goal markers (the Under way page marks the fix and the goal).
     ``ship`` (``ui.timeline.ship_marker``) is drawn as the ship at the voyage's time, over the ice of ``day``
-    (default: the selected day).
+    (default: the selected day). ``drag`` and ``on_drag``: waypoints the map lets one drag (``ui.deckmap``).
     """
     from ui import widgets
 
@@ -233,6 +234,8 @@ def ice_map(G: Any, F: Any, aoi: Any, *, overlay: Mapping[str, Sequence[dict[str
             on_click=functools.partial(on_component_click, G, aoi) if selectable else None,
             revision=revision,
             ship=ship,
+            draggable=drag,
+            on_drag=on_drag,
         )
         st.session_state[LAST_BASE_SENT] = 0  # the base goes to the browser as a file, never in a script run
     legend(layer, vmin, vmax)

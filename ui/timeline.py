@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime as dt
+import functools
 import html
 from typing import Any
 
@@ -19,7 +20,7 @@ import streamlit as st
 
 from arctic_core.errors import ArcticCoreError
 from arctic_core.routing import track
-from ui import mapview
+from ui import mapview, waypoints
 from ui.runs import Run
 from ui.runs import deg_min as _deg_min
 
@@ -145,9 +146,11 @@ def time_slider(run: Run | None, m: Moment | None, *, routing_day: int) -> None:
 def map_in_time(G: Any, F: Any, aoi: Any, *, overlay: dict[str, Any], revision: str, run: Run | None,
                 routing_day: int) -> None:
     """The planner's map with the ship at the slider's time, and the slider: reruns alone on a slider step."""
-    if st.session_state.pop(mapview.ENDPOINT_CLICKED, False):
+    dragged = st.session_state.pop(waypoints.DRAGGED, False)  # a waypoint dragged: the page re-scores it
+    if st.session_state.pop(mapview.ENDPOINT_CLICKED, False) or dragged:
         st.rerun()  # a map click moved an endpoint: the sidebar shows it, so rerun the page
     m = moment(run, F)
     mapview.ice_map(G, F, aoi, overlay=overlay, selectable=True, key="ice_map", revision=revision,
-                    ship=ship_marker(m, run.label if run is not None else ""), day=None if m is None else m.day)
+                    ship=ship_marker(m, run.label if run is not None else ""), day=None if m is None else m.day,
+                    drag=waypoints.drag_handles(run), on_drag=functools.partial(waypoints.on_drag, run))
     time_slider(run, m, routing_day=routing_day)

@@ -7,6 +7,14 @@ parse_latlng``). The edited route is scored by the library's route-file scorer (
 orange, and its km, hours, fuel and worst RIO are shown beside the original's. The first and last waypoints are
 the start and goal: they are moved with the start/goal controls, not here.
 
+An interior waypoint can also be dragged on the map (``ui.deckmap``: the frame draws the moved point and its two
+legs while the pointer moves and sends one ``{drag: {id, wp, lat, lng}}`` on release). A drag is an edit like a
+typed one, re-scored by the same path (:func:`current_edit`). Drags and typed edits merge as *the latest action
+wins*: a drag folds the table's edits so far and the dragged position into the moved positions
+(:data:`_MOVED`) and starts a fresh table showing them, so an edit typed afterwards sits on top of the drag (a
+typed latitude alone keeps the dragged longitude) and a later drag of a row replaces what was typed there.
+Typed text that does not parse is dropped by a drag. "Undo edits" clears both.
+
 The editor's edits are in the session state when a rerun starts (like the weight sliders): the page re-scores
 and draws the map first, then the editor under it. A re-score is kept per (run, positions), so reruns that do
 not change a waypoint cost nothing.
@@ -25,12 +33,15 @@ import streamlit as st
 from arctic_core import geo, pipeline, viz
 from arctic_core.errors import ArcticCoreError
 from ui import cache, constants, state
-from ui.runs import Run, rescore
+from ui.runs import Run, deg_min, rescore
 from ui.voyage import waypoint_rows
 
 EDITOR = "voyage.wp_editor"  # + the run's identity: a new route gets a fresh table
 _EDIT = "voyage.wp_edit"  # the last re-score: Edit
-_NONCE = "voyage.wp_nonce"  # bumped by "Undo edits": a fresh editor
+_NONCE = "voyage.wp_nonce"  # bumped by "Undo edits" and by a drag: a fresh editor
+_MOVED = "voyage.wp_moved"  # {"of": identity, "rows": {row: (lat, lon)}}: moved by drags (and folded edits)
+#: Set by a drag: the map's fragment then reruns the page, which re-scores the edit.
+DRAGGED = "voyage.wp_dragged"
 #: Colour of the edited route on the map (not one of the runs' colours).
 EDIT_COLOR = (255, 111, 0)
 EDITABLE = ("latitude", "longitude")
@@ -83,16 +94,44 @@ def _hemisphere(text: str, pos: str, neg: str) -> str:
     return f"{abs(v)}{pos if v >= 0 else neg}"
 
 
-def edited_positions(run: Run, edited_rows: Mapping[Any, Mapping[str, Any]]) -> tuple[list[tuple[float, float]],
-                                                                                     list[int], list[str]]:
-    """The waypoints of ``run`` with the editor's ``edited_rows`` applied: (positions, rows moved, problems).
+def _moved(run: Run) -> dict[int, tuple[float, float]]:
+    """Rows of ``run`` moved by drags (and the edits folded in by them): row -> exact (lat, lon)."""
+    m = st.session_state.get(_MOVED)
+    if not isinstance(m, Mapping) or m.get("of") != _identity(run):
+        return {}
+    return dict(m.get("rows") or {})
 
-    Unedited waypoints keep the voyage's exact positions (the table shows them rounded to 0.1′).
+
+def _table_rows(run: Run) -> dict[Any, Mapping[str, Any]]:
+    """The editor's ``edited_rows`` (row -> typed cells) for ``run``."""
+    value = st.session_state.get(editor_key(run))
+    return dict((value or {}).get("edited_rows") or {}) if isinstance(value, Mapping) else {}
+
+
+def table_rows(run: Run, moved: Mapping[int, tuple[float, float]] | None = None) -> list[dict[str, Any]]:
+    """The waypoint table's rows: the voyage's, with the moved (dragged) positions in the position cells."""
+    rows = waypoint_rows(run)
+    for k, (la, lo) in (_moved(run) if moved is None else moved).items():
+        if 0 <= k < len(rows):
+            rows[k] = {**rows[k], "latitude": deg_min(la, "N", "S", 2),
+                       "longitude": deg_min(geo.wrap_lng(lo), "E", "W", 3)}
+    return rows
+
+
+def edited_positions(run: Run, edited_rows: Mapping[Any, Mapping[str, Any]],
+                     moved: Mapping[int, tuple[float, float]] | None = None) -> tuple[list[tuple[float, float]],
+                                                                                      list[int], list[str]]:
+    """The waypoints of ``run`` with the ``moved`` positions (default: this session's drags) and the editor's
+    ``edited_rows`` over them applied: (positions, rows moved from the voyage's, problems).
+
+    Unedited waypoints keep their exact positions (the table shows them rounded to 0.1′); so does the cell of an
+    edited row that was not typed in.
     """
     legs = run.summary.get("legs") or []
-    rows = waypoint_rows(run)
-    pos = [(float(w["lat"]), float(w["lon"])) for w in legs]
-    moved: list[int] = []
+    moved = _moved(run) if moved is None else moved
+    rows = table_rows(run, moved)
+    voyage = [(float(w["lat"]), float(w["lon"])) for w in legs]
+    pos = [moved.get(k, p) for k, p in enumerate(voyage)]
     problems: list[str] = []
     for key, change in sorted(((int(k), v) for k, v in edited_rows.items()), key=lambda kv: kv[0]):
         if not 0 <= key < len(pos) or not any(c in change for c in EDITABLE):
@@ -109,10 +148,9 @@ def edited_positions(run: Run, edited_rows: Mapping[Any, Mapping[str, Any]]) -> 
         except ValueError as exc:
             problems.append(str(exc))
             continue
-        if p != pos[key]:
-            pos[key] = p
-            moved.append(key)
-    return pos, moved, problems
+        pos[key] = (p[0] if "latitude" in change else pos[key][0], p[1] if "longitude" in change else pos[key][1])
+    changed = [k for k, (p, q) in enumerate(zip(pos, voyage, strict=True)) if p != q]
+    return pos, changed, problems
 
 
 #: Built problems are kept for re-scoring up to this resolution (a res-7 problem holds gigabytes of arcs).
@@ -131,11 +169,10 @@ def current_edit(run: Run | None) -> Edit | None:
     """The edit of ``run``'s waypoints in the editor (re-scored once per new set of positions); None: no edit."""
     if run is None or not run.has_voyage or run.voyage_pending:
         return None
-    value = st.session_state.get(editor_key(run))
-    rows = dict((value or {}).get("edited_rows") or {}) if isinstance(value, Mapping) else {}
-    if not rows:
+    rows, dragged = _table_rows(run), _moved(run)
+    if not rows and not dragged:
         return None
-    positions, moved, problems = edited_positions(run, rows)
+    positions, moved, problems = edited_positions(run, rows, dragged)
     ident = _identity(run)
     if problems:
         return Edit(ident, tuple(positions), tuple(moved), error="; ".join(problems))
@@ -158,14 +195,56 @@ def current_edit(run: Run | None) -> Edit | None:
     return edit
 
 
+def drag_handles(run: Run | None) -> list[list[float]] | None:
+    """[lng, lat] of the waypoints the map lets one drag (the route the table follows, as edited: the frame
+    drags its interior ones); None when the map shows no voyage to edit."""
+    if run is None or not run.has_voyage or run.voyage_pending or len(run.summary.get("legs") or []) < 3:
+        return None
+    positions, _, _ = edited_positions(run, _table_rows(run))
+    return [[round(float(geo.wrap_lng(lo)), 6), round(la, 6)] for la, lo in positions]
+
+
+def on_drag(run: Run | None, drag: Mapping[str, Any]) -> None:
+    """``ui.deckmap`` drag callback (``{"wp": 0-based waypoint, "lat", "lng"}``): the waypoint moved there, as if
+    typed into the table. The table's edits so far are folded into the moved positions and a fresh table shows
+    them (the latest action wins); the page then reruns (:data:`DRAGGED`) and re-scores."""
+    import math
+
+    if run is None or not run.has_voyage or run.voyage_pending:
+        return
+    n = len(run.summary.get("legs") or [])
+    try:
+        wp, lat, lng = int(drag["wp"]), float(drag["lat"]), float(drag["lng"])
+    except (KeyError, TypeError, ValueError):
+        return
+    if not 0 < wp < n - 1 or not (math.isfinite(lat) and math.isfinite(lng)) or abs(lat) > 90:
+        return  # the frame drags interior waypoints only
+    positions, changed, _ = edited_positions(run, _table_rows(run))  # typed text that does not parse is dropped
+    moved = {k: positions[k] for k in changed}
+    moved[wp] = (round(lat, 6), round(float(geo.wrap_lng(lng)), 6))
+    st.session_state[_MOVED] = {"of": _identity(run), "rows": moved}
+    st.session_state[_NONCE] = st.session_state.get(_NONCE, 0) + 1  # a fresh table: the typed edits are folded in
+    st.session_state[DRAGGED] = True
+
+
 def overlay(edit: Edit | None) -> dict[str, list[dict[str, Any]]]:
-    """Map records of the edited route (its legs and waypoints, orange); empty without a re-score."""
-    if edit is None or edit.run is None or not edit.run.has_voyage:
+    """Map records of the edited route (its legs and waypoints, orange; the scorer sails it over the grid's cells,
+    so its waypoints are its own) and of the waypoints as edited (orange dots where they were dragged or typed:
+    what the map drags; without a re-score, as a drag onto land left them, only these)."""
+    if edit is None or not edit.changed:
         return {"legs": [], "waypoints": []}
-    wps = edit.run.summary["legs"]
+    run = edit.run if edit.run is not None and edit.run.has_voyage else None
+    scored = run is not None
+    recs = viz.waypoint_records([{"lat": edit.positions[k][0], "lon": edit.positions[k][1]} for k in edit.changed],
+                                name="edited", color=EDIT_COLOR)
+    for k, r in zip(edit.changed, recs, strict=True):
+        r["tip"] = r["h"] = f"WP{k + 1} as edited{'' if scored else ': not scored (see the waypoint table)'}"
+    if run is None:
+        return {"legs": [], "waypoints": recs}
+    wps = run.summary["legs"]
     lat, lng = [w["lat"] for w in wps], [w["lon"] for w in wps]
     return {"legs": viz.leg_paths(lat, lng, color=EDIT_COLOR),
-            "waypoints": viz.waypoint_records(wps, name=edit.run.label, color=EDIT_COLOR)}
+            "waypoints": [*viz.waypoint_records(wps, name=run.label, color=EDIT_COLOR), *recs]}
 
 
 def _figures(run: Run) -> dict[str, float | None]:
@@ -204,6 +283,7 @@ def comparison_html(original: Run, edited: Run) -> str:
 def _undo() -> None:
     st.session_state[_NONCE] = st.session_state.get(_NONCE, 0) + 1
     st.session_state.pop(_EDIT, None)
+    st.session_state.pop(_MOVED, None)  # the drags too
 
 
 def _keep(edit: Edit) -> None:
@@ -221,7 +301,7 @@ def _keep(edit: Edit) -> None:
 
 def waypoint_editor(run: Run, edit: Edit | None) -> None:
     """The waypoint table with editable latitude/longitude, then the re-score of the edit (or why it failed)."""
-    rows = waypoint_rows(run)
+    rows = table_rows(run)
     if not rows:
         return
     cols = list(rows[0])
@@ -241,8 +321,8 @@ def waypoint_editor(run: Run, edit: Edit | None) -> None:
         },
     )
     if edit is None:
-        st.caption("Edit an interior waypoint's latitude or longitude (decimal or degrees and minutes) to re-score "
-                   "the route through it.")
+        st.caption("Edit an interior waypoint's latitude or longitude (decimal or degrees and minutes), or drag it "
+                   "on the map, to re-score the route through it.")
         return
     if edit.error:
         st.error(f"Edited waypoints not scored: {edit.error}", icon=":material/error:")
