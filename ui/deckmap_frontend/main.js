@@ -19,8 +19,10 @@
  *       initialViewState}), view_key, tooltip (hexagon template), height, selectable, revision (what the
  *       page shows, e.g. a hash of the request: window.__deckmap.lastDrawn and .history tell tests and
  *       benchmarks when the frame showed a given state), ship ({lat, lng, course, t, tip} or null: the ship
- *       at the voyage's time, a DOM marker over the decks; window.__deckmap.shipPlaced says where and when).
- * Value sent back (on a click only): {click: {id, layer, h}}.
+ *       at the voyage's time, a DOM marker over the decks; window.__deckmap.shipPlaced says where and when),
+ *       drag ({wps: [[lng, lat], ...], done} or null: the route whose interior waypoints can be dragged, and the id
+ *       of the last drag the page has handled).
+ * Value sent back (on a click or a waypoint drag only): {click: {id, layer, h}} or {drag: {id, wp, lat, lng}}.
  *
  * Frames on demand: the animation loop inside each deck (luma.gl's AnimationLoop) asks the browser
  * for a frame after every frame and draws only when something changed, so two idle decks cost 2 x 60
@@ -48,6 +50,7 @@
     clicks: 0, height: 0, highlight: -1, hoverQueued: null, pending: null,
     lastDrawn: null, history: [], baseLoads: 0, baseDraws: 0, overlayLoads: 0, renders: 0, errors: [],
     frames: {}, gates: [], ship: null, shipKey: null, shipMoves: 0, shipPlaced: null,
+    dragArgs: null, dragging: null, dragShown: null, drags: 0, dragSent: null, dragAnswered: null,
     marks: { frame: Math.round(performance.timeOrigin), script: Date.now() } // epoch ms of the first-map steps
   };
   (performance.getEntriesByType("resource") || []).forEach(function (e) { // benchmarks/bench_dashboard.py --contexts
@@ -445,6 +448,7 @@
     });
     furn.nodes.forEach(function (n) { place(n.el, at(n.p.lng, n.p.lat)); });
     placeShip(at);
+    drawDragPreview();
     drawScale();
     st.furnitureDraws = (st.furnitureDraws || 0) + 1;
   }
@@ -484,6 +488,199 @@
     st.shipPlaced = { key: st.shipKey, shown: true, lat: s.lat, lng: s.lng, x: p[0], y: p[1], rot: rot,
                       t: Date.now() };
   }
+
+  // ------------------------------------------------------------------ dragging a waypoint
+  // drag.wps is the route the waypoint table follows, as edited (ui/waypoints.py); its interior waypoints can be
+  // dragged (the first and last are the start and goal). A pointer down within HANDLE_PX of one is taken from
+  // deck.gl (capture phase on #map: the decks never see the gesture, so they neither pan nor click); the moved point
+  // and its two legs (great circles) are drawn as SVG over the decks while the pointer moves, with no server round
+  // trip, and the release sends one value {drag: {id, wp, lat, lng}}. The preview stays until a render says the
+  // page has handled that drag (drag.done). A pointer down anywhere else pans the map as before.
+  var dragEl = document.getElementById("drag");
+  var dragLegEl = document.getElementById("drag-leg");
+  var dragWpEl = document.getElementById("drag-wp");
+  var ctlEl = document.getElementById("ctl");
+  var HANDLE_PX = 10, MOVE_PX = 3, ARC_STEPS = 24;
+
+  function setDrag(d) {
+    st.dragArgs = d && d.wps && d.wps.length >= 3 ? d : null;
+    var shown = st.dragShown;
+    if (shown && !st.dragging && (!st.dragArgs || st.dragArgs.done === shown.id)) {
+      st.dragShown = null;
+      st.dragAnswered = { id: shown.id, t: Date.now(), sent: shown.t };
+      hideDragPreview();
+    }
+    if (!st.dragArgs) mapEl.classList.remove("wp-hover");
+  }
+
+  function localXY(ev) {
+    var r = mapEl.getBoundingClientRect();
+    return [ev.clientX - r.left, ev.clientY - r.top];
+  }
+
+  // screen positions of the draggable (interior) waypoints: [{wp, x, y}] (also read by tests)
+  function handles() {
+    var d = st.dragArgs, out = [];
+    if (!d || !st.selectable || !drawnViewport()) return out;
+    var at = placer();
+    for (var i = 1; i < d.wps.length - 1; i++) {
+      var p = at(d.wps[i][0], d.wps[i][1]);
+      if (p) out.push({ wp: i, x: p[0], y: p[1] });
+    }
+    return out;
+  }
+  st.handles = handles;
+
+  function handleAt(x, y) {
+    var best = -1, bestD = HANDLE_PX;
+    handles().forEach(function (h) {
+      var dd = Math.hypot(h.x - x, h.y - y);
+      if (dd <= bestD) { bestD = dd; best = h.wp; }
+    });
+    return best;
+  }
+
+  function lngLatAt(x, y) {
+    var vp = drawnViewport();
+    var p = vp ? vp.unproject([x, y]) : null;
+    if (!p || !isFinite(p[0]) || !isFinite(p[1])) return null;
+    return [wrapLng(p[0]), Math.max(Math.min(p[1], 89.9), -89.9)];
+  }
+
+  // [lng, lat] points along the great circle from a to b
+  function arc(a, b, n) {
+    var r = Math.PI / 180;
+    function xyz(p) {
+      var la = p[1] * r, lo = p[0] * r;
+      return [Math.cos(la) * Math.cos(lo), Math.cos(la) * Math.sin(lo), Math.sin(la)];
+    }
+    var u = xyz(a), v = xyz(b);
+    var ang = Math.acos(Math.max(-1, Math.min(1, u[0] * v[0] + u[1] * v[1] + u[2] * v[2])));
+    var out = [];
+    for (var k = 0; k <= n; k++) {
+      var t = k / n, s1 = 1 - t, s2 = t;
+      if (ang > 1e-9) {
+        s1 = Math.sin((1 - t) * ang) / Math.sin(ang);
+        s2 = Math.sin(t * ang) / Math.sin(ang);
+      }
+      var x = s1 * u[0] + s2 * v[0], y = s1 * u[1] + s2 * v[1], z = s1 * u[2] + s2 * v[2];
+      out.push([Math.atan2(y, x) / r, Math.atan2(z, Math.hypot(x, y)) / r]);
+    }
+    return out;
+  }
+
+  // the points on screen, longitudes unwrapped along the line (the first on the copy nearest the view's centre)
+  function onScreen(pts) {
+    var vp = drawnViewport();
+    if (!vp) return [];
+    var lng0 = currentView().initialViewState.longitude || 0, prev = null, out = [];
+    pts.forEach(function (p) {
+      var lng = prev === null ? lng0 + wrapLng(p[0] - lng0) : prev + wrapLng(p[0] - prev);
+      prev = lng;
+      var q = vp.project([lng, p[1]]);
+      out.push(q && isFinite(q[0]) && isFinite(q[1]) ? q : null);
+    });
+    return out;
+  }
+
+  function hideDragPreview() {
+    if (dragEl) dragEl.style.display = "none";
+  }
+
+  function drawDragPreview() {
+    var g = st.dragging || st.dragShown, d = st.dragArgs;
+    if (!dragEl || !g || !d || !d.wps[g.wp + 1] || (st.dragging && !g.moved)) return;
+    var m = [g.lng, g.lat];
+    var pts = arc(d.wps[g.wp - 1], m, ARC_STEPS).concat(arc(m, d.wps[g.wp + 1], ARC_STEPS).slice(1));
+    var px = onScreen(pts), mid = px[ARC_STEPS];
+    dragLegEl.setAttribute("points", px.filter(Boolean).map(function (q) {
+      return q[0].toFixed(1) + "," + q[1].toFixed(1);
+    }).join(" "));
+    if (mid) {
+      dragWpEl.setAttribute("cx", mid[0].toFixed(1));
+      dragWpEl.setAttribute("cy", mid[1].toFixed(1));
+    }
+    dragEl.style.display = "";
+    st.dragPreviews = (st.dragPreviews || 0) + 1;
+  }
+
+  function endDrag() {
+    var g = st.dragging;
+    st.dragging = null;
+    st.lastDragEnd = Date.now();
+    mapEl.classList.remove("wp-dragging");
+    try {
+      if (g && mapEl.hasPointerCapture(g.pointerId)) mapEl.releasePointerCapture(g.pointerId);
+    } catch (err) { /* the pointer is gone */ }
+    wakeAll();
+  }
+
+  function onPointerDown(ev) {
+    if (st.dragging || ev.button !== 0 || !ev.isPrimary || ctlEl.contains(ev.target)) return;
+    var xy = localXY(ev), i = handleAt(xy[0], xy[1]);
+    if (i < 0) return; // not on a waypoint: deck.gl pans (or clicks) as before
+    ev.preventDefault(); // no mouse events follow: deck.gl sees no press
+    ev.stopPropagation();
+    var p = st.dragArgs.wps[i];
+    st.dragging = { wp: i, x0: xy[0], y0: xy[1], lng: p[0], lat: p[1], moved: false, pointerId: ev.pointerId };
+    try { mapEl.setPointerCapture(ev.pointerId); } catch (err) { /* moves still come while over the map */ }
+    mapEl.classList.add("wp-dragging");
+    showTip(0, 0, "");
+  }
+
+  function onPointerMove(ev) {
+    var g = st.dragging, xy = localXY(ev);
+    if (!g) { // the move cursor over a waypoint one can drag
+      if (st.dragArgs) mapEl.classList.toggle("wp-hover", handleAt(xy[0], xy[1]) >= 0);
+      return;
+    }
+    ev.preventDefault();
+    ev.stopPropagation();
+    if (ev.pointerId !== g.pointerId) return;
+    if (!g.moved && Math.hypot(xy[0] - g.x0, xy[1] - g.y0) < MOVE_PX) return;
+    var ll = lngLatAt(xy[0], xy[1]);
+    if (!ll) return; // off the globe: the point stays where it was last on the map
+    g.moved = true;
+    g.lng = ll[0];
+    g.lat = ll[1];
+    drawDragPreview();
+    showCursor(ll);
+  }
+
+  function onPointerUp(ev) {
+    var g = st.dragging;
+    if (!g) return;
+    ev.preventDefault();
+    ev.stopPropagation();
+    if (ev.pointerId !== g.pointerId) return;
+    endDrag();
+    if (ev.type === "pointercancel" || !g.moved) {
+      if (!st.dragShown) hideDragPreview();
+      return;
+    }
+    st.drags += 1;
+    var r6 = function (v) { return Math.round(v * 1e6) / 1e6; };
+    var drag = { id: instance + ":d" + st.drags, wp: g.wp, lat: r6(g.lat), lng: r6(g.lng) };
+    st.dragShown = { id: drag.id, wp: g.wp, lat: g.lat, lng: g.lng, t: Date.now() };
+    st.dragSent = { id: drag.id, wp: g.wp, lat: drag.lat, lng: drag.lng, t: st.dragShown.t };
+    drawDragPreview();
+    post("streamlit:setComponentValue", { value: { drag: drag }, dataType: "json" });
+  }
+
+  // while a waypoint is dragged (and just after), the pointer's mouse and click events are not deck.gl's either
+  function swallow(ev) {
+    if (st.dragging || (ev.type === "click" && st.lastDragEnd && Date.now() - st.lastDragEnd < 400)) {
+      ev.preventDefault();
+      ev.stopPropagation();
+    }
+  }
+
+  mapEl.addEventListener("pointerdown", onPointerDown, true);
+  mapEl.addEventListener("pointermove", onPointerMove, true);
+  mapEl.addEventListener("pointerup", onPointerUp, true);
+  mapEl.addEventListener("pointercancel", onPointerUp, true);
+  ["mousedown", "mousemove", "mouseup", "click", "dblclick", "touchstart", "touchmove", "touchend"].forEach(
+    function (type) { mapEl.addEventListener(type, swallow, { capture: true, passive: false }); });
 
   function showCursor(coord) {
     cursorEl.textContent = coord ? formatPosition(coord[0], coord[1]) : "off the map";
@@ -704,6 +901,7 @@
     st.selectable = !!a.selectable;
     setPlaces(a.places, a.places_key);
     setShip(a.ship);
+    setDrag(a.drag);
     if (!st.over) drawFurniture();
     if (!st.bases.has(a.base_key)) fetchOnce(a.base_url, "text"); // download it beside deck.js
     showPreview(a);
