@@ -500,7 +500,7 @@
   var dragLegEl = document.getElementById("drag-leg");
   var dragWpEl = document.getElementById("drag-wp");
   var ctlEl = document.getElementById("ctl");
-  var HANDLE_PX = 10, MOVE_PX = 3, ARC_STEPS = 24;
+  var HANDLE_PX = 10, MOVE_PX = 3, ARC_STEPS = 24, PENDING_MS = 20000;
 
   function setDrag(d) {
     st.dragArgs = d && d.wps && d.wps.length >= 3 ? d : null;
@@ -621,6 +621,9 @@
     if (i < 0) return; // not on a waypoint: deck.gl pans (or clicks) as before
     ev.preventDefault(); // no mouse events follow: deck.gl sees no press
     ev.stopPropagation();
+    // one drag at a time: the page keeps only a component's last value, so a second drag sent before the page has
+    // handled the first could replace it unseen (the answer takes about a second; PENDING_MS if it never comes)
+    if (st.dragShown && Date.now() - st.dragShown.t < PENDING_MS) return;
     var p = st.dragArgs.wps[i];
     st.dragging = { wp: i, x0: xy[0], y0: xy[1], lng: p[0], lat: p[1], moved: false, pointerId: ev.pointerId };
     try { mapEl.setPointerCapture(ev.pointerId); } catch (err) { /* moves still come while over the map */ }
