@@ -223,3 +223,65 @@ class PlannerShell:
             await send({"type": "http.response.body", "body": body})
 
         await self.app(inner, receive, capture)
+
+
+# ----------------------------------------------------------------------------- the default link, at start
+
+
+def warm_default_link(base_url: str, query: str = "", timeout_s: float = 300.0) -> bool:
+    """Open the planner's link ``?query`` once as a browser's session would, right after the server starts.
+
+    Streamlit's websocket protocol, one page run, no widgets: the run builds the link's corridor, its features and
+    its map (the caches every later session shares) and records the link's first picture, so the first visitor
+    already gets the picture in the page. Meant for a daemon thread (``dashboard.py``); waits for the server's
+    health check, logs and returns False on any failure (the dashboard works as before without it).
+    """
+    import logging
+    import time
+    import urllib.request
+
+    log = logging.getLogger(__name__)
+    deadline = time.monotonic() + timeout_s
+    try:
+        while True:
+            try:
+                with urllib.request.urlopen(f"{base_url}/_stcore/health", timeout=5) as r:
+                    if r.status == 200:
+                        break
+            except OSError:
+                pass
+            if time.monotonic() > deadline:
+                msg = "the server did not become healthy"
+                raise TimeoutError(msg)
+            time.sleep(0.5)
+        _one_run(base_url, query, deadline)
+    except Exception as exc:  # a warm-up must never take the server down
+        log.warning("warming the planner's link %r failed (%s); its first visitor waits for the map frame",
+                    query, exc)
+        return False
+    log.info("warmed the planner's link %r: its first picture is in the page", query)
+    return True
+
+
+def _one_run(base_url: str, query: str, deadline: float) -> None:
+    import time
+
+    from streamlit.proto.BackMsg_pb2 import BackMsg
+    from streamlit.proto.ForwardMsg_pb2 import ForwardMsg
+    from websockets.sync.client import connect
+
+    url = base_url.replace("http://", "ws://", 1).replace("https://", "wss://", 1) + "/_stcore/stream"
+    with connect(url, subprotocols=["streamlit"], origin=base_url, max_size=None, compression=None,
+                 open_timeout=30) as ws:
+        msg = BackMsg()
+        msg.rerun_script.query_string = query
+        ws.send(msg.SerializeToString())
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                msg_t = "the page run did not finish in time"
+                raise TimeoutError(msg_t)
+            fm = ForwardMsg()
+            fm.ParseFromString(ws.recv(timeout=left))
+            if fm.WhichOneof("type") == "script_finished":
+                return
