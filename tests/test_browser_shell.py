@@ -1,7 +1,8 @@
 """Real-browser test of the planner's shell (ui/shell.py) on the server scripts/run.sh starts (dashboard.py), in
 Debian's headless Chromium: a link's first visitor gets Streamlit's page unchanged; the next fresh browser gets the
 first picture of the ice in the page itself, before the map frame exists, where the frame then appears; the picture
-shows ice, takes no clicks, is removed once the frame has painted its own, and no request leaves the app's server.
+shows ice, takes no clicks, stays until the frame has drawn its interactive map (the frame skips its own first
+picture), and no request leaves the app's server.
 Screenshots go to test-artifacts/."""
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ SHELL = "() => window.__arcticShell ? {marks: window.__arcticShell.marks, state:
 
 
 def _frame_painted(page: object, timeout_s: float = 120.0) -> dict[str, float]:
+    """The map frame's marks once it shows ice: its own first picture, or (under the shell) its interactive map."""
     frame = map_frame(page, timeout_s)
     frame.wait_for_function("() => window.__deckmap.marks.previewPainted || window.__deckmap.marks.firstMap",
                             timeout=timeout_s * 1000)
@@ -67,6 +69,8 @@ def test_the_shell_shows_the_links_ice_before_streamlits_page(tmp_path: Path) ->
             page.wait_for_function("() => window.__arcticShell.state !== 'loading'", timeout=30_000)
             shell = page.evaluate(SHELL)
             assert shell["state"] == "handed over", shell
+            assert "previewByShell" in marks and "previewPainted" not in marks, \
+                f"the frame drew its own picture under the shell's: {marks}"
             assert not shell["errors"], shell
             assert shell["marks"]["painted"] < marks["frame"], "the picture was on screen before the map frame existed"
             assert shell["marks"]["handedOver"] >= min(v for k, v in marks.items()

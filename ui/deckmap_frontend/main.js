@@ -866,9 +866,24 @@
     window.ArcticPreview.draw(previewEl, buf, view, mapEl.clientWidth || 900, st.height || 560);
   }
 
+  // the planner page's shell (ui/shell.py) already shows this picture over the frame: no need to draw it again
+  function shellShowing() {
+    try {
+      var sh = window.parent && window.parent !== window ? window.parent.__arcticShell : null;
+      return !!(sh && sh.state === "loading" && sh.marks && sh.marks.painted);
+    } catch (err) {
+      return false; // another origin's page
+    }
+  }
+
   function showPreview(a) {
     if (!a.preview_url || st.previewKey === a.base_key || st.marks.firstMap) return;
     st.previewKey = a.base_key;
+    if (shellShowing()) { // deck.js at once; the shell stays until the interactive map is drawn
+      mark("previewByShell");
+      loadDeck();
+      return;
+    }
     fetchOnce(a.preview_url, "bin").then(function (buf) {
       st.fetches.delete(a.preview_url);
       if (st.marks.firstMap) return;

@@ -5,7 +5,8 @@
  * Until the map frame exists, the picture sits where the planner's layout puts the map (the sidebar, the
  * page's padding, the map column: 3 of 4.25 parts of the content row, under the heading, solve bar and map
  * controls); once the frame exists it follows the frame's rectangle (redrawn at its width, as the frame
- * draws its own). It is removed when the frame has painted its first picture or its interactive map, when
+ * draws its own). It is removed when the frame has painted its first picture or its interactive map (a frame that
+ * finds the shell showing skips its own first picture and loads deck.js at once), when
  * the page changes, when the picture cannot be fetched, and after 60 s at the latest.
  * window.__arcticShell: marks "drawn" and "painted" (the picture on screen), "handedOver" (epoch ms); state
  * ("loading", "handed over", "failed", "left", "expired"); rect (where the picture was last placed).
