@@ -122,6 +122,20 @@ def running_app(
             out.close()  # type: ignore[union-attr]
 
 
+@contextlib.contextmanager
+def app_and_browser(log_path: Path) -> Iterator[tuple[str, Any]]:
+    """A fresh dashboard server (:func:`running_app`, healthy) and a headless Chromium: yields (base URL, browser)."""
+    from playwright.sync_api import sync_playwright
+
+    with running_app(log_path=log_path) as (base, proc, _), sync_playwright() as p:
+        wait_healthy(base, proc)
+        browser = launch_chromium(p)
+        try:
+            yield base, browser
+        finally:
+            browser.close()
+
+
 def launch_chromium(playwright: Any) -> Any:
     """Debian's Chromium through PyPI playwright (no browser download)."""
     return playwright.chromium.launch(executable_path=str(CHROMIUM), args=list(CHROMIUM_ARGS), headless=True)

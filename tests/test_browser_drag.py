@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from typing import Any
 
 import pytest
-from browser_support import CHROMIUM, MAP_FRAME, ROOT, launch_chromium, map_frame, running_app, wait_healthy, wait_idle
+from browser_support import CHROMIUM, MAP_FRAME, ROOT, app_and_browser, map_frame, wait_idle
 
 pytestmark = [
     pytest.mark.browser,
@@ -33,13 +33,8 @@ REFUSED = "[data-testid='stAlertContentError']"
 def app(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[str, Any]]:
     """One server and one Chromium for the module: (base URL, browser)."""
     log = tmp_path_factory.mktemp("drag") / "streamlit.log"
-    with running_app(log_path=log) as (base, proc, _), playwright_api.sync_playwright() as p:
-        wait_healthy(base, proc)
-        browser = launch_chromium(p)
-        try:
-            yield base, browser
-        finally:
-            browser.close()
+    with app_and_browser(log) as app:
+        yield app
 
 
 @contextlib.contextmanager

@@ -18,11 +18,9 @@ from browser_support import (
     CHROMIUM,
     MAP_FRAME,
     ROOT,
+    app_and_browser,
     ice_pixel_fraction,
-    launch_chromium,
     map_frame,
-    running_app,
-    wait_healthy,
     wait_idle,
 )
 
@@ -41,13 +39,8 @@ DM = re.compile(r"^\d\d°\d\d\.\d′[NS] \d{3}°\d\d\.\d′[EW]$")
 @contextlib.contextmanager
 def _app(tmp_path: Path) -> Iterator[tuple[str, Any]]:
     """A fresh server and a Chromium browser: yields (base URL, browser)."""
-    with running_app(log_path=tmp_path / "streamlit.log") as (base, proc, _), playwright_api.sync_playwright() as p:
-        wait_healthy(base, proc)
-        browser = launch_chromium(p)
-        try:
-            yield base, browser
-        finally:
-            browser.close()
+    with app_and_browser(tmp_path / "streamlit.log") as app:
+        yield app
 
 
 def _first_map(frame: Any, timeout_s: float = 120.0) -> dict[str, Any]:

@@ -15,11 +15,9 @@ from browser_support import (
     CHROMIUM,
     MAP_FRAME,
     ROOT,
+    app_and_browser,
     ice_pixel_fraction,
-    launch_chromium,
     map_frame,
-    running_app,
-    wait_healthy,
 )
 
 pytestmark = [
@@ -44,44 +42,39 @@ def _frame_painted(page: object, timeout_s: float = 120.0) -> dict[str, float]:
 
 def test_the_shell_shows_the_links_ice_before_streamlits_page(tmp_path: Path) -> None:
     ARTIFACTS.mkdir(exist_ok=True)
-    with running_app(log_path=tmp_path / "streamlit.log") as (base, proc, _), playwright_api.sync_playwright() as p:
-        wait_healthy(base, proc)
-        browser = launch_chromium(p)
-        try:
-            first = browser.new_context(viewport={"width": 1440, "height": 900}).new_page()
-            first.goto(base + LINK)
-            _frame_painted(first)
-            assert first.evaluate(SHELL) is None, "a link no session has opened gets Streamlit's page unchanged"
-            first.context.close()
+    with app_and_browser(tmp_path / "streamlit.log") as (base, browser):
+        first = browser.new_context(viewport={"width": 1440, "height": 900}).new_page()
+        first.goto(base + LINK)
+        _frame_painted(first)
+        assert first.evaluate(SHELL) is None, "a link no session has opened gets Streamlit's page unchanged"
+        first.context.close()
 
-            ctx = browser.new_context(viewport={"width": 1440, "height": 900})
-            page = ctx.new_page()
-            outside: list[str] = []
-            page.on("request", lambda r: outside.append(r.url) if not r.url.startswith(base) else None)
-            page.goto(base + LINK, wait_until="commit")
-            page.wait_for_function("() => window.__arcticShell && window.__arcticShell.marks.painted",
-                                   timeout=30_000)
-            page.screenshot(path=str(ARTIFACTS / "page_planner_shell.png"))
-            png = page.evaluate("() => window.__arcticShell.canvas.toDataURL('image/png')")
-            assert ice_pixel_fraction(base64.b64decode(png.split(",", 1)[1])) > 0.05, "the shell's picture has no ice"
-            assert page.locator("#arctic-shell").evaluate("e => getComputedStyle(e).pointerEvents") == "none"
-            marks = _frame_painted(page)
-            page.wait_for_function("() => window.__arcticShell.state !== 'loading'", timeout=30_000)
-            shell = page.evaluate(SHELL)
-            assert shell["state"] == "handed over", shell
-            assert "previewByShell" in marks and "previewPainted" not in marks, \
-                f"the frame drew its own picture under the shell's: {marks}"
-            assert not shell["errors"], shell
-            assert shell["marks"]["painted"] < marks["frame"], "the picture was on screen before the map frame existed"
-            assert shell["marks"]["handedOver"] >= min(v for k, v in marks.items()
-                                                       if k in ("previewPainted", "firstMap"))
-            box = page.locator(MAP_FRAME).first.bounding_box()
-            assert box is not None
-            assert all(abs(a - b) <= 2 for a, b in zip(shell["rect"], (box["x"], box["y"], box["width"],
-                                                                      box["height"]), strict=True)), (shell, box)
-            page.wait_for_function("() => !document.getElementById('arctic-shell')", timeout=5_000)
-            page.screenshot(path=str(ARTIFACTS / "page_planner_after_shell.png"))
-            assert not outside, f"requests to other hosts: {outside[:5]}"
-            ctx.close()
-        finally:
-            browser.close()
+        ctx = browser.new_context(viewport={"width": 1440, "height": 900})
+        page = ctx.new_page()
+        outside: list[str] = []
+        page.on("request", lambda r: outside.append(r.url) if not r.url.startswith(base) else None)
+        page.goto(base + LINK, wait_until="commit")
+        page.wait_for_function("() => window.__arcticShell && window.__arcticShell.marks.painted",
+                               timeout=30_000)
+        page.screenshot(path=str(ARTIFACTS / "page_planner_shell.png"))
+        png = page.evaluate("() => window.__arcticShell.canvas.toDataURL('image/png')")
+        assert ice_pixel_fraction(base64.b64decode(png.split(",", 1)[1])) > 0.05, "the shell's picture has no ice"
+        assert page.locator("#arctic-shell").evaluate("e => getComputedStyle(e).pointerEvents") == "none"
+        marks = _frame_painted(page)
+        page.wait_for_function("() => window.__arcticShell.state !== 'loading'", timeout=30_000)
+        shell = page.evaluate(SHELL)
+        assert shell["state"] == "handed over", shell
+        assert "previewByShell" in marks and "previewPainted" not in marks, \
+            f"the frame drew its own picture under the shell's: {marks}"
+        assert not shell["errors"], shell
+        assert shell["marks"]["painted"] < marks["frame"], "the picture was on screen before the map frame existed"
+        assert shell["marks"]["handedOver"] >= min(v for k, v in marks.items()
+                                                   if k in ("previewPainted", "firstMap"))
+        box = page.locator(MAP_FRAME).first.bounding_box()
+        assert box is not None
+        assert all(abs(a - b) <= 2 for a, b in zip(shell["rect"], (box["x"], box["y"], box["width"],
+                                                                  box["height"]), strict=True)), (shell, box)
+        page.wait_for_function("() => !document.getElementById('arctic-shell')", timeout=5_000)
+        page.screenshot(path=str(ARTIFACTS / "page_planner_after_shell.png"))
+        assert not outside, f"requests to other hosts: {outside[:5]}"
+        ctx.close()

@@ -15,11 +15,9 @@ from browser_support import (
     DECK_CANVAS,
     MAP_FRAME,
     ROOT,
-    launch_chromium,
+    app_and_browser,
     map_frame,
     mercator_px,
-    running_app,
-    wait_healthy,
     wait_idle,
     wait_map_drawn,
 )
@@ -42,13 +40,8 @@ OVERLAY_JS = """() => { const s = window.__deckmap; return {
 
 @contextlib.contextmanager
 def _app(tmp_path: Path) -> Iterator[tuple[str, Any]]:
-    with running_app(log_path=tmp_path / "streamlit.log") as (base, proc, _), playwright_api.sync_playwright() as p:
-        wait_healthy(base, proc)
-        browser = launch_chromium(p)
-        try:
-            yield base, browser
-        finally:
-            browser.close()
+    with app_and_browser(tmp_path / "streamlit.log") as app:
+        yield app
 
 
 def test_under_way_page_draws_plan_and_new_route_offline(tmp_path: Path) -> None:
