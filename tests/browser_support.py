@@ -87,10 +87,10 @@ def wait_healthy(base: str, proc: subprocess.Popen[bytes], timeout_s: float = 90
 
 @contextlib.contextmanager
 def running_app(
-    port: int | None = None, log_path: Path | None = None
+    port: int | None = None, log_path: Path | None = None, *, warm_link: bool = False
 ) -> Iterator[tuple[str, subprocess.Popen[bytes], float]]:
     """Start ``streamlit run dashboard.py`` (what scripts/run.sh starts) on a free localhost port; yields (base URL,
-    process, start time)."""
+    process, start time). ``warm_link``: keep dashboard.py's start-up visit of the default link (off otherwise)."""
     port = port or free_port()
     cmd = [
         sys.executable,
@@ -109,7 +109,10 @@ def running_app(
     ]
     out = open(log_path, "wb") if log_path else subprocess.DEVNULL  # noqa: SIM115
     t0 = time.perf_counter()
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, env={**os.environ})
+    # the start-up visit of the default link (dashboard.py) only where a test asks for it: elsewhere it would build
+    # the nsr corridor beside the test's own first page on a busy CI box
+    env = {**os.environ, "ARCTIC_ROUTE_WARM_LINK": "1" if warm_link else "0"}
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=out, stderr=subprocess.STDOUT, env=env)
     try:
         yield f"http://127.0.0.1:{port}", proc, t0
     finally:

@@ -22,7 +22,7 @@ def _config(page: str) -> dict[str, object] | None:
 
 
 def test_the_default_links_first_visitor_gets_its_picture(tmp_path: Path) -> None:
-    with running_app(log_path=tmp_path / "streamlit.log") as (base, proc, _):
+    with running_app(log_path=tmp_path / "streamlit.log", warm_link=True) as (base, proc, _):
         wait_healthy(base, proc)
         deadline, cfg = time.monotonic() + 180, None
         while cfg is None and time.monotonic() < deadline:

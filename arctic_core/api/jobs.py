@@ -148,7 +148,7 @@ class JobRunner:
         self.workers, self.scheduler, self.max_pending, self.keep = workers, scheduler, max_pending, keep
         self.store, self._status_of = store, status_of
         self._closing = False  # set by close(): what its stop cuts off stays queued/running in the store
-        self._save_lock = threading.Lock()
+        self._save_lock = threading.RLock()  # _finish holds it around _save
         self._jobs: collections.OrderedDict[str, Job] = collections.OrderedDict()
         if store is not None:
             self._restore()
@@ -257,8 +257,9 @@ class JobRunner:
 
     def _finish(self, job: Job, fut: Future[Any]) -> None:
         if fut.cancelled():
-            job.finished = time.time()
-            self._save(job)
+            with self._save_lock:  # finished and written at once: close() waits for it (see close)
+                job.finished = time.time()
+                self._save(job)
             return
         exc = fut.exception()
         if isinstance(exc, BrokenProcessPool):
@@ -269,8 +270,9 @@ class JobRunner:
                 log.error("job %s (%s) failed: %s: %s", job.id, job.kind, type(exc).__name__, exc)
         else:
             job.result = fut.result()
-        job.finished = time.time()
-        self._save(job)
+        with self._save_lock:  # a client sees the job finished only once its record is being written
+            job.finished = time.time()
+            self._save(job)
 
     def _evict(self) -> None:
         done = [k for k, j in self._jobs.items() if j.finished is not None]
@@ -303,7 +305,8 @@ class JobRunner:
     def close(self) -> None:
         """Stop the engines: queued jobs are cancelled, local job processes ended (running jobs with them: the
         store keeps them as they were, queued or running, and the next server marks them interrupted)."""
-        self._closing = True
+        with self._save_lock:  # a job that finished before the stop is written down first; later ones are cut off
+            self._closing = True
         self._threads.shutdown(wait=False, cancel_futures=True)
         if self._procs is not None:
             procs = list((getattr(self._procs, "_processes", None) or {}).values())
