@@ -5,8 +5,6 @@ its server gives up with False instead of raising."""
 from __future__ import annotations
 
 import base64
-import json
-import re
 import time
 import urllib.request
 from pathlib import Path
@@ -16,18 +14,13 @@ from browser_support import running_app, wait_healthy
 from ui import shell
 
 
-def _config(page: str) -> dict[str, object] | None:
-    got = re.search(r'<script id="arctic-shell-config" type="application/json">(.*?)</script>', page)
-    return json.loads(got.group(1)) if got else None
-
-
 def test_the_default_links_first_visitor_gets_its_picture(tmp_path: Path) -> None:
     with running_app(log_path=tmp_path / "streamlit.log", warm_link=True) as (base, proc, _):
         wait_healthy(base, proc)
         deadline, cfg = time.monotonic() + 180, None
         while cfg is None and time.monotonic() < deadline:
             with urllib.request.urlopen(base + "/", timeout=30) as r:
-                cfg = _config(r.read().decode("utf-8"))
+                cfg = shell.config_in(r.read().decode("utf-8"))
             if cfg is None:
                 time.sleep(1.0)
         assert cfg is not None, "the default link was not warmed: " + (tmp_path / "streamlit.log").read_text()[-2000:]
@@ -35,7 +28,7 @@ def test_the_default_links_first_visitor_gets_its_picture(tmp_path: Path) -> Non
         with urllib.request.urlopen(f"{base}/{cfg['preview']}", timeout=30) as r:
             assert r.read()[:4] == b"ARP1", "the preview file is served too"
         with urllib.request.urlopen(base + "/?preset=small", timeout=30) as r:
-            assert _config(r.read().decode("utf-8")) is None, "only the default link is warmed"
+            assert shell.config_in(r.read().decode("utf-8")) is None, "only the default link is warmed"
 
 
 def test_a_warm_up_without_a_server_gives_up() -> None:

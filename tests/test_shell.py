@@ -4,8 +4,6 @@ in front of a real Starlette app, and the planner's first map recording its link
 from __future__ import annotations
 
 import base64
-import json
-import re
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -47,9 +45,9 @@ def _client(base_path: str = "") -> TestClient:
 
 
 def _config(page: str) -> dict[str, object]:
-    got = re.search(r'<script id="arctic-shell-config" type="application/json">(.*?)</script>', page)
-    assert got is not None, "no shell in the page"
-    return json.loads(got.group(1))
+    cfg = shell.config_in(page)
+    assert cfg is not None, "no shell in the page"
+    return cfg
 
 
 def test_page_key_sorts_parameters_and_keeps_blank_ones() -> None:

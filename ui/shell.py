@@ -24,6 +24,7 @@ from __future__ import annotations
 import base64
 import html
 import json
+import re
 import threading
 from collections import OrderedDict
 from collections.abc import Mapping
@@ -150,6 +151,15 @@ def overlay_html(picture: Mapping[str, Any]) -> str:
         f'<script id="arctic-shell-config" type="application/json">{cfg}</script>'
         f"<script>{_scripts()}</script>"
     )
+
+
+_CONFIG = re.compile(r'<script id="arctic-shell-config" type="application/json">(.*?)</script>', re.S)
+
+
+def config_in(page: str) -> dict[str, Any] | None:
+    """The picture's settings in a page :func:`inject` changed (None for Streamlit's page unchanged)."""
+    got = _CONFIG.search(page)
+    return json.loads(got.group(1)) if got else None
 
 
 def inject(page: bytes, picture: Mapping[str, Any]) -> bytes:
